@@ -1,0 +1,458 @@
+/* ----------------------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+   atom_style grain (see atom_vec_grain.h and doc/atom_style_grain.rst)
+------------------------------------------------------------------------- */
+
+#include "atom_vec_grain.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix.h"
+#include "modify.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static const char *FIX_ID = "LDEM_GRAINS";
+
+/* ---------------------------------------------------------------------- */
+
+AtomVecGrain::AtomVecGrain(LAMMPS *_lmp) : AtomVec(_lmp)
+{
+  mass_type = PER_ATOM;
+  molecular = Atom::MOLECULAR;
+  bonds_allow = 1;
+  bonus_flag = 1;
+  size_forward_bonus = size_border_bonus = 0;
+
+  atom->radius_flag = atom->rmass_flag = atom->omega_flag = atom->torque_flag = 1;
+  atom->angmom_flag = atom->quat_flag = 1;
+
+  inertia = nullptr;
+  volume = nullptr;
+  axis = nullptr;
+  register_field("grain_inertia", &inertia, Atom::DOUBLE, 3);
+  register_field("grain_volume", &volume, Atom::DOUBLE, 0);
+  register_field("grain_axis", &axis, Atom::DOUBLE, 3);
+
+  // quat and omega go to ghosts every step: bonds across ranks need the
+  // orientation of both grains, granular pair styles need omega
+  fields_grow = {"num_bond", "bond_type", "bond_atom", "nspecial", "special", "radius",
+                 "rmass", "omega", "torque", "angmom", "quat", "grain_inertia", "grain_volume",
+                 "grain_axis"};
+  fields_copy = {"num_bond", "bond_type", "bond_atom", "nspecial", "special", "radius",
+                 "rmass", "omega", "angmom", "quat", "grain_inertia", "grain_volume",
+                 "grain_axis"};
+  fields_comm = {"quat"};
+  fields_comm_vel = {"quat", "omega", "angmom"};
+  fields_reverse = {"torque"};
+  fields_border = {"radius", "rmass", "quat", "grain_volume"};
+  fields_border_vel = {"radius", "rmass", "quat", "grain_volume", "omega", "angmom"};
+  fields_exchange = {"num_bond", "bond_type", "bond_atom", "nspecial", "special", "radius",
+                     "rmass", "omega", "angmom", "quat", "grain_inertia", "grain_volume",
+                     "grain_axis"};
+  fields_restart = {"num_bond", "bond_type", "bond_atom", "radius", "rmass", "omega",
+                    "angmom", "quat", "grain_inertia", "grain_volume", "grain_axis"};
+  fields_create = {"num_bond", "nspecial", "radius", "rmass", "omega", "angmom", "quat",
+                   "grain_inertia", "grain_volume", "grain_axis"};
+  fields_data_atom = {"id", "type", "grain_volume", "rmass", "radius", "x"};
+  fields_data_vel = {"id", "v", "angmom"};
+
+  bond_per_atom = 0;
+  bond_negative = nullptr;
+  base_exchange_size = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+AtomVecGrain::~AtomVecGrain()
+{
+  delete[] bond_negative;
+}
+
+/* ----------------------------------------------------------------------
+   add a per-atom array of this style to Atom's list of per-atom fields,
+   or point an existing entry (left by an earlier atom_style grain) at it
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::register_field(const char *name, void *address, int datatype, int cols)
+{
+  for (auto &p : atom->peratom)
+    if (p.name == name) {
+      p.address = address;
+      p.datatype = datatype;
+      p.cols = cols;
+      return;
+    }
+  atom->add_peratom(name, address, datatype, cols);
+}
+
+/* ----------------------------------------------------------------------
+   no style arguments; create the fix that reads and writes the
+   Grains, Vertices and Faces sections of the data file
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::process_args(int narg, char ** /*arg*/)
+{
+  if (narg != 0) error->all(FLERR, "Illegal atom_style grain command: it takes no arguments");
+  setup_fields();
+
+  // read_data can hand a data-file section only to a fix that exists before
+  // the box does, and LAMMPS refuses to create fixes before the box unless
+  // their style is on a fixed list.  LDEM_GRAINS stores nothing and touches
+  // no box settings in its constructor, so it is created with the check
+  // suspended.  The same happens in read_restart, which re-creates the style.
+  if (!modify->get_fix_by_id(FIX_ID)) {
+    const int box_exist = domain->box_exist;
+    domain->box_exist = 1;
+    modify->add_fix(std::string(FIX_ID) + " all GRAIN/DATA");
+    domain->box_exist = box_exist;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AtomVecGrain::init()
+{
+  AtomVec::init();
+
+  // every grain needs its principal moments and its polyhedron
+  int nlocal = atom->nlocal;
+  bigint nbad = 0, nshape = 0;
+  tagint firstbad = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (inertia[i][0] <= 0.0 || inertia[i][1] <= 0.0 || inertia[i][2] <= 0.0) {
+      if (!nbad) firstbad = atom->tag[i];
+      nbad++;
+    }
+    if (shape[i].poly.empty()) nshape++;
+  }
+  bigint all[2], mine[2] = {nbad, nshape};
+  MPI_Allreduce(mine, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (all[0]) {
+    tagint tbad = firstbad ? firstbad : MAXTAGINT, tmin;
+    MPI_Allreduce(&tbad, &tmin, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+    error->all(FLERR,
+               "atom_style grain: {} grains (first: grain {}) have no positive principal moments "
+               "of inertia; is the Grains section missing from the data file, or did read_data "
+               "lack 'fix LDEM_GRAINS NULL Grains'?",
+               all[0], tmin);
+  }
+  if (all[1])
+    error->all(FLERR,
+               "atom_style grain: {} grains have no polyhedron; are the Vertices and Faces "
+               "sections missing from the data file, or did read_data lack 'fix LDEM_GRAINS "
+               "vertices Vertices fix LDEM_GRAINS faces Faces'?",
+               all[1]);
+
+  // the polyhedra must be complete, closed and consistent with the Atoms section
+  for (int i = 0; i < nlocal; i++) {
+    const std::string why = check_shape(i);
+    if (!why.empty())
+      error->one(FLERR, "atom_style grain: the polyhedron of grain {} is invalid: {}",
+                 atom->tag[i], why);
+  }
+
+  for (int i = 0; i < nlocal; i++) omega_from_angmom(i);
+
+  // exchange buffer must hold the largest grain
+  maxexchange = 64 + 2 * atom->bond_per_atom + atom->maxspecial + max_shape_size();
+}
+
+/* ----------------------------------------------------------------------
+   empty string if the polyhedron of local grain i is usable, else why not
+------------------------------------------------------------------------- */
+
+std::string AtomVecGrain::check_shape(int i) const
+{
+  const Shape &s = shape[i];
+  const auto &poly = s.poly;
+  if (poly.verts.size() < 4 || poly.faces.size() < 4)
+    return fmt::format("it has {} vertices and {} faces (a polyhedron needs at least 4 of each)",
+                       poly.verts.size(), poly.faces.size());
+  for (std::size_t k = 0; k < poly.verts.size(); k++)
+    if (!std::isfinite(poly.verts[k][0]) || !std::isfinite(poly.verts[k][1]) ||
+        !std::isfinite(poly.verts[k][2]))
+      return fmt::format("vertex {} is missing from the Vertices section or not finite", k);
+  double area = 0.0;
+  for (std::size_t f = 0; f < poly.faces.size(); f++) {
+    if (poly.faces[f].v.size() < 3)
+      return fmt::format("face {} is missing from the Faces section", f);
+    const LDEM::FacetProperties fp = poly.facet(f);
+    if (!(fp.area > 0.0)) return fmt::format("face {} has zero area (degenerate face)", f);
+    if (poly.faces[f].tag > 0 && !(s.h[f] > 0.0))
+      return fmt::format("face {} has a non-positive nucleus distance h = {}", f, s.h[f]);
+    area += fp.area;
+  }
+  const LDEM::Vec3 closure = poly.area_vector_sum();
+  if (closure.norm() > 1e-8 * area)
+    return fmt::format("its faces do not close (|sum A n| = {:.3g} of the surface area); check "
+                       "the vertex order of the faces (counter-clockwise seen from outside)",
+                       closure.norm() / area);
+  const LDEM::MassProperties mp = poly.mass_properties();
+  if (!(mp.volume > 0.0)) return fmt::format("its volume {} is not positive", mp.volume);
+  if (fabs(mp.volume - volume[i]) > 1e-6 * volume[i])
+    return fmt::format("its volume {:.10g} differs from the volume {:.10g} in the Atoms section",
+                       mp.volume, volume[i]);
+  const double size = cbrt(mp.volume);
+  if (mp.centroid.norm() > 1e-6 * size)
+    return fmt::format("its centroid lies {:.3g} grain sizes from the atom position (the Atoms "
+                       "section must give the centroid)", mp.centroid.norm() / size);
+  return "";
+}
+
+/* ---------------------------------------------------------------------- */
+
+int AtomVecGrain::max_shape_size()
+{
+  int mine = 0, all;
+  for (int i = 0; i < atom->nlocal; i++) mine = MAX(mine, encoded_size(shape[i]));
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MAX, world);
+  return all;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AtomVecGrain::omega_from_angmom(int i)
+{
+  // omega = R I^-1 R^T L  (R: body -> lab)
+  const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
+  const LDEM::Vec3 L(angmom[i][0], angmom[i][1], angmom[i][2]);
+  LDEM::Vec3 wb = R.transpose() * L;
+  for (int k = 0; k < 3; k++) wb[k] = inertia[i][k] > 0.0 ? wb[k] / inertia[i][k] : 0.0;
+  const LDEM::Vec3 w = R * wb;
+  for (int k = 0; k < 3; k++) omega[i][k] = w[k];
+}
+
+void AtomVecGrain::axis_lab(int i, double a[3]) const
+{
+  const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
+  const LDEM::Vec3 al = R * LDEM::Vec3(axis[i][0], axis[i][1], axis[i][2]);
+  for (int k = 0; k < 3; k++) a[k] = al[k];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AtomVecGrain::grow(int n)
+{
+  AtomVec::grow(n);
+  if ((int) shape.size() < atom->nmax) shape.resize(atom->nmax);
+}
+
+void AtomVecGrain::grow_pointers()
+{
+  radius = atom->radius;
+  rmass = atom->rmass;
+  omega = atom->omega;
+  angmom = atom->angmom;
+  quat = atom->quat;
+  num_bond = atom->num_bond;
+  bond_type = atom->bond_type;
+  nspecial = atom->nspecial;
+}
+
+void AtomVecGrain::copy_bonus(int i, int j, int /*delflag*/)
+{
+  shape[j] = shape[i];
+}
+
+void AtomVecGrain::clear_bonus()
+{
+  for (std::size_t i = atom->nlocal; i < shape.size(); i++) shape[i] = Shape();
+}
+
+/* ----------------------------------------------------------------------
+   shape encoding: [n, polyhedron encoding..., h per face]
+------------------------------------------------------------------------- */
+
+int AtomVecGrain::encoded_size(const Shape &s)
+{
+  return 1 + s.poly.encoded_size() + (int) s.h.size();
+}
+
+int AtomVecGrain::pack_shape(const Shape &s, double *buf)
+{
+  std::vector<double> tmp;
+  s.poly.encode(tmp);
+  int m = 0;
+  buf[m++] = tmp.size();
+  for (double v : tmp) buf[m++] = v;
+  for (double v : s.h) buf[m++] = v;
+  return m;
+}
+
+int AtomVecGrain::unpack_shape(Shape &s, const double *buf)
+{
+  const int n = (int) buf[0];
+  s.poly.decode(&buf[1], n);
+  const int nf = s.poly.faces.size();
+  s.h.assign(&buf[1 + n], &buf[1 + n + nf]);
+  return 1 + n + nf;
+}
+
+int AtomVecGrain::pack_exchange_bonus(int i, double *buf)
+{
+  return pack_shape(shape[i], buf);
+}
+
+int AtomVecGrain::unpack_exchange_bonus(int ilocal, double *buf)
+{
+  if ((int) shape.size() <= ilocal) shape.resize(atom->nmax);
+  return unpack_shape(shape[ilocal], buf);
+}
+
+int AtomVecGrain::size_restart_bonus()
+{
+  int n = 0;
+  for (int i = 0; i < atom->nlocal; i++) n += encoded_size(shape[i]);
+  return n;
+}
+
+int AtomVecGrain::pack_restart_bonus(int i, double *buf)
+{
+  return pack_shape(shape[i], buf);
+}
+
+int AtomVecGrain::unpack_restart_bonus(int ilocal, double *buf)
+{
+  if ((int) shape.size() <= ilocal) shape.resize(atom->nmax);
+  return unpack_shape(shape[ilocal], buf);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AtomVecGrain::create_atom_post(int ilocal)
+{
+  // a grain made by create_atoms has no polyhedron: init() stops the run
+  radius[ilocal] = 0.5;
+  rmass[ilocal] = 1.0;
+  volume[ilocal] = 1.0;
+  quat[ilocal][0] = 1.0;
+  quat[ilocal][1] = quat[ilocal][2] = quat[ilocal][3] = 0.0;
+  axis[ilocal][0] = axis[ilocal][1] = 0.0;
+  axis[ilocal][2] = 1.0;
+  shape[ilocal] = Shape();
+}
+
+/* ----------------------------------------------------------------------
+   broken bonds carry a negative type; restart files store them positive
+   (as atom_style bpm/sphere does)
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::pack_restart_pre(int ilocal)
+{
+  if (bond_per_atom < atom->bond_per_atom) {
+    delete[] bond_negative;
+    bond_per_atom = atom->bond_per_atom;
+    bond_negative = new int[bond_per_atom];
+  }
+  any_bond_negative = 0;
+  for (int m = 0; m < num_bond[ilocal]; m++) {
+    if (bond_type[ilocal][m] < 0) {
+      bond_negative[m] = 1;
+      bond_type[ilocal][m] = -bond_type[ilocal][m];
+      any_bond_negative = 1;
+    } else
+      bond_negative[m] = 0;
+  }
+}
+
+void AtomVecGrain::pack_restart_post(int ilocal)
+{
+  if (any_bond_negative)
+    for (int m = 0; m < num_bond[ilocal]; m++)
+      if (bond_negative[m]) bond_type[ilocal][m] = -bond_type[ilocal][m];
+}
+
+void AtomVecGrain::unpack_restart_init(int ilocal)
+{
+  nspecial[ilocal][0] = nspecial[ilocal][1] = nspecial[ilocal][2] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   check what AtomVec::data_atom() read; orientation, inertia and the
+   polyhedron follow in the Grains, Vertices and Faces sections
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::data_atom_post(int ilocal)
+{
+  const tagint id = atom->tag[ilocal];
+  if (!(volume[ilocal] > 0.0) || !std::isfinite(volume[ilocal]))
+    error->one(FLERR, "Invalid volume {} of grain {} in the Atoms section of the data file "
+               "(must be positive)", volume[ilocal], id);
+  if (!(rmass[ilocal] > 0.0) || !std::isfinite(rmass[ilocal]))
+    error->one(FLERR, "Invalid mass {} of grain {} in the Atoms section of the data file "
+               "(must be positive)", rmass[ilocal], id);
+  if (!(radius[ilocal] > 0.0) || !std::isfinite(radius[ilocal]))
+    error->one(FLERR, "Invalid contact radius {} of grain {} in the Atoms section of the data "
+               "file (must be positive)", radius[ilocal], id);
+
+  num_bond[ilocal] = 0;
+  nspecial[ilocal][0] = nspecial[ilocal][1] = nspecial[ilocal][2] = 0;
+  quat[ilocal][0] = 1.0;
+  quat[ilocal][1] = quat[ilocal][2] = quat[ilocal][3] = 0.0;
+  inertia[ilocal][0] = inertia[ilocal][1] = inertia[ilocal][2] = 0.0;
+  axis[ilocal][0] = axis[ilocal][1] = 0.0;
+  axis[ilocal][2] = 1.0;
+  omega[ilocal][0] = omega[ilocal][1] = omega[ilocal][2] = 0.0;
+  angmom[ilocal][0] = angmom[ilocal][1] = angmom[ilocal][2] = 0.0;
+  shape[ilocal] = Shape();
+}
+
+/* ----------------------------------------------------------------------
+   Velocities line: id vx vy vz lx ly lz (angular momentum, lab frame);
+   omega follows from it once the Grains section gave I and the orientation
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::data_vel(int ilocal, const std::vector<std::string> &values)
+{
+  AtomVec::data_vel(ilocal, values);
+  omega_from_angmom(ilocal);
+}
+
+/* ----------------------------------------------------------------------
+   per-grain values for compute property/atom
+------------------------------------------------------------------------- */
+
+int AtomVecGrain::property_atom(const std::string &name)
+{
+  static const char *names[] = {"volume", "inertia1", "inertia2", "inertia3",
+                                "axisx", "axisy", "axisz", "nfaces", "nvertices"};
+  for (int k = 0; k < 9; k++)
+    if (name == names[k]) return k;
+  return -1;
+}
+
+void AtomVecGrain::pack_property_atom(int index, double *buf, int nvalues, int groupbit)
+{
+  int *mask = atom->mask;
+  int nlocal = atom->nlocal;
+  for (int i = 0, n = 0; i < nlocal; i++, n += nvalues) {
+    if (!(mask[i] & groupbit)) {
+      buf[n] = 0.0;
+      continue;
+    }
+    double a[3];
+    switch (index) {
+      case 0: buf[n] = volume[i]; break;
+      case 1: case 2: case 3: buf[n] = inertia[i][index - 1]; break;
+      case 4: case 5: case 6: axis_lab(i, a); buf[n] = a[index - 4]; break;
+      case 7: buf[n] = shape[i].poly.faces.size(); break;
+      case 8: buf[n] = shape[i].poly.verts.size(); break;
+      default: buf[n] = 0.0;
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double AtomVecGrain::memory_usage_bonus()
+{
+  double bytes = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) bytes += sizeof(double) * encoded_size(shape[i]);
+  return bytes;
+}

@@ -1,0 +1,320 @@
+/* ----------------------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+   Internal fix GRAIN/DATA: data-file sections of atom_style grain.
+------------------------------------------------------------------------- */
+
+#include "fix_grain_data.h"
+
+#include "atom.h"
+#include "atom_vec_grain.h"
+#include "error.h"
+#include "tokenizer.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+enum { GRAINS = 0, VERTICES = 1, FACES = 2 };
+
+/* ---------------------------------------------------------------------- */
+
+FixGrainData::FixGrainData(LAMMPS *_lmp, int narg, char **arg) :
+    Fix(_lmp, narg, arg), nvertices(0), nfaces(0), maxnv(0)
+{
+  if (narg != 3) error->all(FLERR, "Illegal fix GRAIN/DATA command");
+  wd_header = 2;
+  wd_section = 3;
+}
+
+int FixGrainData::setmask()
+{
+  return 0;
+}
+
+AtomVecGrain *FixGrainData::avec()
+{
+  auto av = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
+  if (!av) error->all(FLERR, "Fix {} requires atom_style grain", id);
+  return av;
+}
+
+void FixGrainData::init()
+{
+  count_totals();
+}
+
+void FixGrainData::count_totals()
+{
+  AtomVecGrain *av = avec();
+  bigint mine[2] = {0, 0}, all[2];
+  int mymax = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    mine[0] += av->shape[i].poly.verts.size();
+    mine[1] += av->shape[i].poly.faces.size();
+    for (const auto &f : av->shape[i].poly.faces) mymax = MAX(mymax, (int) f.v.size());
+  }
+  MPI_Allreduce(mine, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  MPI_Allreduce(&mymax, &maxnv, 1, MPI_INT, MPI_MAX, world);
+  nvertices = all[0];
+  nfaces = all[1];
+}
+
+/* ----------------------------------------------------------------------
+   header lines "N vertices" and "N faces"
+------------------------------------------------------------------------- */
+
+void FixGrainData::read_data_header(char *line)
+{
+  ValueTokenizer values(line);
+  bigint n = 0;
+  try {
+    n = values.next_bigint();
+  } catch (TokenizerException &) {
+    error->all(FLERR, "Invalid header line in data file: {}", utils::trim(line));
+  }
+  if (n <= 0) error->all(FLERR, "Invalid header line in data file: {}", utils::trim(line));
+  if (strstr(line, "vertices"))
+    nvertices = n;
+  else if (strstr(line, "faces"))
+    nfaces = n;
+  else
+    error->all(FLERR, "Fix {} cannot read data file header line: {}", id, utils::trim(line));
+}
+
+bigint FixGrainData::read_data_skip_lines(char *keyword)
+{
+  if (strcmp(keyword, "Grains") == 0) return atom->natoms;
+  if (strcmp(keyword, "Vertices") == 0) {
+    if (nvertices <= 0)
+      error->all(FLERR, "Data file has a Vertices section but no 'N vertices' header line");
+    return nvertices;
+  }
+  if (strcmp(keyword, "Faces") == 0) {
+    if (nfaces <= 0)
+      error->all(FLERR, "Data file has a Faces section but no 'N faces' header line");
+    return nfaces;
+  }
+  error->all(FLERR, "Fix {} cannot read data file section {}", id, keyword);
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   one chunk of lines of the Grains, Vertices or Faces section
+------------------------------------------------------------------------- */
+
+void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_offset)
+{
+  AtomVecGrain *av = avec();
+  const int section = strcmp(keyword, "Grains") == 0 ? GRAINS
+      : strcmp(keyword, "Vertices") == 0             ? VERTICES
+                                                     : FACES;
+  if (atom->map_style == Atom::MAP_NONE) error->all(FLERR, "Fix {} requires an atom map", id);
+
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double **quat = atom->quat;
+  bigint nmine = 0;
+
+  char *next;
+  for (int iline = 0; iline < n; iline++) {
+    next = strchr(buf, '\n');
+    if (!next) error->all(FLERR, "Unexpected end of data file in the {} section", keyword);
+    *next = '\0';
+    std::string line(buf);
+    buf = next + 1;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    auto words = Tokenizer(line).as_vector();
+    if (words.empty()) {
+      // blank lines do not count: read_data hands over exactly the header count
+      error->all(FLERR, "Blank line inside the {} section of the data file", keyword);
+    }
+    const tagint itag = utils::tnumeric(FLERR, words[0], false, lmp) + id_offset;
+    if (itag <= 0 || itag > atom->map_tag_max)
+      error->all(FLERR, "{} section of data file refers to grain {}, which does not exist",
+                 keyword, itag);
+    const int i = atom->map(itag);
+    if (i < 0 || i >= nlocal) continue;
+    nmine++;
+    auto &shape = av->shape[i];
+
+    if (section == GRAINS) {
+      if (words.size() != 11)
+        error->one(FLERR,
+                   "Grains section: the line of grain {} has {} values, expected 11 "
+                   "(ID I1 I2 I3 qw qi qj qk ax ay az); truncated line?",
+                   itag, words.size());
+      double v[10];
+      for (int k = 0; k < 10; k++) v[k] = utils::numeric(FLERR, words[k + 1], false, lmp);
+      for (int k = 0; k < 3; k++)
+        if (!(v[k] > 0.0) || !std::isfinite(v[k]))
+          error->one(FLERR, "Grains section: grain {} has a non-positive moment of inertia {}",
+                     itag, v[k]);
+      double qn = sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+      if (!(fabs(qn - 1.0) < 1e-6))
+        error->one(FLERR, "Grains section: the quaternion of grain {} has norm {}, not 1", itag,
+                   qn);
+      double an = sqrt(v[7] * v[7] + v[8] * v[8] + v[9] * v[9]);
+      if (!(fabs(an - 1.0) < 1e-6))
+        error->one(FLERR, "Grains section: the cleavage-plane normal of grain {} has length {}, "
+                   "not 1", itag, an);
+      for (int k = 0; k < 3; k++) av->inertia[i][k] = v[k];
+      for (int k = 0; k < 4; k++) quat[i][k] = v[3 + k] / qn;
+      // cleavage normal: lab frame in the file, body frame in memory
+      const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
+      const LDEM::Vec3 ab = R.transpose() * LDEM::Vec3(v[7] / an, v[8] / an, v[9] / an);
+      for (int k = 0; k < 3; k++) av->axis[i][k] = ab[k];
+      av->omega_from_angmom(i);
+
+    } else if (section == VERTICES) {
+      if (words.size() != 5)
+        error->one(FLERR, "Vertices section: a line of grain {} has {} values, expected 5 "
+                   "(ID k x y z); truncated line?", itag, words.size());
+      if (!(av->inertia[i][0] > 0.0))
+        error->one(FLERR, "Vertices section: grain {} has no Grains entry; is the Grains section "
+                   "missing from the data file, or placed after Vertices?", itag);
+      const int k = utils::inumeric(FLERR, words[1], false, lmp);
+      if (k < 0 || k > 100000)
+        error->one(FLERR, "Vertices section: invalid vertex index {} of grain {}", k, itag);
+      LDEM::Vec3 p;
+      for (int d = 0; d < 3; d++)
+        p[d] = utils::numeric(FLERR, words[2 + d], false, lmp) - x[i][d];
+      const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
+      auto &verts = shape.poly.verts;
+      if ((int) verts.size() <= k) verts.resize(k + 1, LDEM::Vec3::Constant(NAN));
+      if (!std::isnan(verts[k][0]))
+        error->one(FLERR, "Vertices section: vertex {} of grain {} is given twice", k, itag);
+      verts[k] = R.transpose() * p;
+
+    } else {
+      if (words.size() < 8 || words.size() != 5 + (size_t) atoi(words[4].c_str()))
+        error->one(FLERR, "Faces section: a line of grain {} has {} values, expected "
+                   "5 + nv (ID k neighbour-ID h nv v_0 ... v_nv-1, nv >= 3); truncated line?",
+                   itag, words.size());
+      const int k = utils::inumeric(FLERR, words[1], false, lmp);
+      if (k < 0 || k > 100000)
+        error->one(FLERR, "Faces section: invalid face index {} of grain {}", k, itag);
+      auto &faces = shape.poly.faces;
+      if ((int) faces.size() <= k) {
+        faces.resize(k + 1);
+        shape.h.resize(k + 1, -1.0);
+      }
+      if (!faces[k].v.empty())
+        error->one(FLERR, "Faces section: face {} of grain {} is given twice", k, itag);
+      faces[k].tag = utils::tnumeric(FLERR, words[2], false, lmp);
+      if (faces[k].tag > 0) faces[k].tag += id_offset;
+      shape.h[k] = utils::numeric(FLERR, words[3], false, lmp);
+      const int nv = utils::inumeric(FLERR, words[4], false, lmp);
+      const int nverts = shape.poly.verts.size();
+      for (int j = 0; j < nv; j++) {
+        const int idx = utils::inumeric(FLERR, words[5 + j], false, lmp);
+        if (idx < 0 || idx >= nverts || std::isnan(shape.poly.verts[idx][0]))
+          error->one(FLERR, "Faces section: face {} of grain {} uses vertex {}, which the "
+                     "Vertices section does not give", k, itag, idx);
+        faces[k].v.push_back(idx);
+      }
+    }
+  }
+
+  // every line must have found its grain on some rank
+  bigint nall;
+  MPI_Allreduce(&nmine, &nall, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nall != n)
+    error->all(FLERR, "{} section of data file: {} of {} lines refer to grains that do not exist",
+               keyword, n - nall, n);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixGrainData::write_data_header(FILE *fp, int mth)
+{
+  if (mth == 0) utils::print(fp, "{} vertices\n", nvertices);
+  if (mth == 1) utils::print(fp, "{} faces\n", nfaces);
+}
+
+void FixGrainData::write_data_section_size(int mth, int &nx, int &ny)
+{
+  AtomVecGrain *av = avec();
+  const int nlocal = atom->nlocal;
+  count_totals();
+  nx = 0;
+  if (mth == GRAINS) {
+    nx = nlocal;
+    ny = 11;
+  } else if (mth == VERTICES) {
+    for (int i = 0; i < nlocal; i++) nx += av->shape[i].poly.verts.size();
+    ny = 5;
+  } else {
+    for (int i = 0; i < nlocal; i++) nx += av->shape[i].poly.faces.size();
+    ny = 5 + maxnv;
+  }
+}
+
+void FixGrainData::write_data_section_pack(int mth, double **buf)
+{
+  AtomVecGrain *av = avec();
+  const int nlocal = atom->nlocal;
+  tagint *tag = atom->tag;
+  double **x = atom->x;
+  double **quat = atom->quat;
+  int m = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const auto &shape = av->shape[i];
+    const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
+    if (mth == GRAINS) {
+      buf[m][0] = ubuf(tag[i]).d;
+      for (int k = 0; k < 3; k++) buf[m][1 + k] = av->inertia[i][k];
+      for (int k = 0; k < 4; k++) buf[m][4 + k] = quat[i][k];
+      double a[3];
+      av->axis_lab(i, a);
+      for (int k = 0; k < 3; k++) buf[m][8 + k] = a[k];
+      m++;
+    } else if (mth == VERTICES) {
+      for (int k = 0; k < (int) shape.poly.verts.size(); k++, m++) {
+        const LDEM::Vec3 p = R * shape.poly.verts[k];
+        buf[m][0] = ubuf(tag[i]).d;
+        buf[m][1] = k;
+        for (int d = 0; d < 3; d++) buf[m][2 + d] = x[i][d] + p[d];
+      }
+    } else {
+      for (int k = 0; k < (int) shape.poly.faces.size(); k++, m++) {
+        const auto &f = shape.poly.faces[k];
+        buf[m][0] = ubuf(tag[i]).d;
+        buf[m][1] = k;
+        buf[m][2] = ubuf((tagint) f.tag).d;
+        buf[m][3] = shape.h[k];
+        buf[m][4] = f.v.size();
+        for (int j = 0; j < (int) f.v.size(); j++) buf[m][5 + j] = f.v[j];
+      }
+    }
+  }
+}
+
+void FixGrainData::write_data_section_keyword(int mth, FILE *fp)
+{
+  static const char *names[] = {"Grains", "Vertices", "Faces"};
+  utils::print(fp, "\n{}\n\n", names[mth]);
+}
+
+void FixGrainData::write_data_section(int mth, FILE *fp, int n, double **buf, int /*index*/)
+{
+  for (int m = 0; m < n; m++) {
+    const tagint t = (tagint) ubuf(buf[m][0]).i;
+    if (mth == GRAINS) {
+      fmt::print(fp, "{}", t);
+      for (int k = 1; k < 11; k++) fmt::print(fp, " {:.17g}", buf[m][k]);
+      fputc('\n', fp);
+    } else if (mth == VERTICES) {
+      fmt::print(fp, "{} {} {:.17g} {:.17g} {:.17g}\n", t, (int) buf[m][1], buf[m][2], buf[m][3],
+                 buf[m][4]);
+    } else {
+      const int nv = (int) buf[m][4];
+      fmt::print(fp, "{} {} {} {:.17g} {}", t, (int) buf[m][1], (tagint) ubuf(buf[m][2]).i,
+                 buf[m][3], nv);
+      for (int j = 0; j < nv; j++) fmt::print(fp, " {}", (int) buf[m][5 + j]);
+      fputc('\n', fp);
+    }
+  }
+}

@@ -1,0 +1,157 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   ldem-voronoi core: bounded Voronoi tessellation of a box or a cylinder
+   (a right prism of M sides), Lloyd relaxation, grain properties and the
+   LDEM data-file / VTK writers.  CGAL is used only inside
+   ldem_voronoi_tessellate.cpp; this header needs Eigen and the LDEM
+   geometry kernel only.
+------------------------------------------------------------------------- */
+
+#ifndef LDEM_VORONOI_H
+#define LDEM_VORONOI_H
+
+#include "ldem_polyhedron.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace LDEM {
+namespace Voronoi {
+
+/* The specimen.  A box [-L/2, L/2] centred at the origin, or a cylinder of
+   diameter D and height H (axis z, centred at the origin) represented by a
+   right prism of `sides` faces.  Equal-area prism (default): the circumradius
+   rc = R sqrt(2 pi / (M sin(2 pi / M))) gives the prism the cylinder's exact
+   volume; inscribed prism: rc = R. */
+struct Domain {
+  enum Kind { BOX, CYLINDER };
+  Kind kind = BOX;
+  Vec3 L = Vec3(1, 1, 1);    // box edge lengths
+  double D = 1.0, H = 1.0;   // cylinder diameter and height
+  int sides = 64;
+  bool inscribed = false;
+
+  static Domain box(double lx, double ly, double lz);
+  static Domain cylinder(double d, double h, int sides = 64, bool inscribed = false);
+
+  double circumradius() const;      // prism circumradius rc
+  double apothem() const;           // rc cos(pi/M)
+  double exact_volume() const;      // box volume or pi R^2 H (the true cylinder)
+  double polyhedron_volume() const; // box volume or the prism's volume (analytic)
+  double size() const;              // largest extent (scale for tolerances)
+  Vec3 bbox_lo() const;             // bounding box of the specimen (and of its prism)
+  Vec3 bbox_hi() const;
+  ConvexPolyhedron polyhedron() const;    // ConvexPolyhedron::box or ::prism
+  bool inside(const Vec3 &p) const;       // p strictly inside the polyhedron
+  // the half-spaces n.x <= d bounding the domain, with their tags
+  struct Plane {
+    Vec3 n;
+    double d;
+    std::int64_t tag;
+  };
+  std::vector<Plane> planes() const;
+};
+
+std::vector<Vec3> random_seeds(const Domain &dom, int n, std::uint64_t seed);
+// box only: nx*ny*nz seeds at the centres of a regular grid of cells
+std::vector<Vec3> lattice_seeds(const Domain &dom, int nx, int ny, int nz);
+
+struct TessellationStats {
+  double t_delaunay = 0.0;    // s, summed over all tessellations
+  double t_cells = 0.0;       // s, summed over all tessellations (clipping)
+  double t_lloyd = 0.0;       // s, wall time of the Lloyd iterations
+  double t_final = 0.0;       // s, wall time of the final tessellation + clean-up
+  int lloyd_iterations = 0;
+  int removed_small = 0;      // faces below min_area removed (counted per grain side)
+  int dropped_unmatched = 0;  // interior facets present on one side only, dropped (pairs)
+  double dropped_max_area = 0.0;    // largest facet area dropped for either reason
+  double min_area = 0.0;      // the area threshold used
+};
+
+struct Tessellation {
+  Domain domain;
+  std::vector<Vec3> seeds;                // final nuclei (the seeds of the final cells)
+  std::vector<ConvexPolyhedron> cells;    // face tags: neighbour grain ID (1-based) or < 0
+  TessellationStats stats;
+};
+
+struct TessellateOptions {
+  int lloyd = 10;
+  int threads = 0;    // 0: std::thread::hardware_concurrency()
+};
+
+/* Delaunay (CGAL) -> neighbour lists -> each cell = domain clipped by the
+   bisectors (nearest first).  `lloyd` centroidal iterations first, each
+   moving every seed to its cell's centroid.  Then faces of area below
+   min_area = 1e-14 (V/N)^(2/3) are removed and interior facets are made
+   consistent (face tag j on grain i <=> face tag i on grain j; a facet
+   present on one side only is dropped on both).  Throws std::runtime_error
+   on failure (e.g. coincident seeds). */
+Tessellation tessellate(const Domain &dom, std::vector<Vec3> seeds,
+                        const TessellateOptions &opt = TessellateOptions());
+
+// centroids (and volumes) of the cells of `seeds` without the final clean-up
+void cell_centroids(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
+                    std::vector<Vec3> &centroid, std::vector<double> &volume,
+                    TessellationStats *stats = nullptr);
+
+/* ---------------------------------------------------------------------- */
+// grains and output
+
+struct Grain {
+  double volume = 0.0, mass = 0.0, radius = 0.0;
+  Vec3 x = Vec3::Zero();                  // centroid
+  Vec3 moments = Vec3::Zero();            // principal moments (kg m^2)
+  double q[4] = {1, 0, 0, 0};             // body -> lab
+  Vec3 cleavage = Vec3(0, 0, 1);          // unit normal, lab frame
+  int type = 1;
+  std::vector<double> h;                  // per face of the cell
+};
+
+struct GrainOptions {
+  double density = 2500.0;
+  Vec3 cleavage = Vec3(0, 0, 1);
+  double cleavage_scatter_deg = 0.0;
+  int ntypes = 1;
+  std::vector<double> type_fractions;     // empty: equal
+  std::uint64_t seed = 1;
+};
+
+// cleavage normals from the options
+Vec3 cleavage_from_dip(double dip_deg, double dipdir_deg);
+Vec3 cleavage_from_axis_angle(char axis, double theta_deg);
+
+std::vector<Grain> make_grains(const Tessellation &tess, const GrainOptions &opt);
+
+struct Bond {
+  int i, j;    // 1-based, i < j
+};
+std::vector<Bond> make_bonds(const Tessellation &tess);
+
+struct Summary {
+  int grains = 0, bonds = 0;
+  double mean_bonds = 0.0;
+  double volume = 0.0, exact_volume = 0.0, volume_rel_error = 0.0;
+  double polyhedron_volume = 0.0, polyhedron_rel_error = 0.0;
+  double area_min = 0.0, area_mean = 0.0, area_max = 0.0;    // interior facets
+  double h_min = 0.0, h_mean = 0.0, h_max = 0.0;             // interior facets
+  double max_area_vector_rel = 0.0;    // max_cells |sum A n| / sum A
+  int vertices = 0, faces = 0;
+};
+Summary summarize(const Tessellation &tess, const std::vector<Grain> &grains);
+
+/* Write the LDEM data file (doc/data_format.md).  `cmdline` goes on the first
+   line.  Returns false (with a message in err) on I/O failure. */
+bool write_data(const std::string &file, const std::string &cmdline, const Tessellation &tess,
+                const std::vector<Grain> &grains, std::string &err);
+bool write_vtk(const std::string &file, const Tessellation &tess,
+               const std::vector<Grain> &grains, std::string &err);
+
+double peak_rss_mb();    // getrusage ru_maxrss
+
+}    // namespace Voronoi
+}    // namespace LDEM
+
+#endif

@@ -1,0 +1,643 @@
+/* ----------------------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+   ldem-voronoi: domains, seeds and the bounded Voronoi tessellation.
+
+   The Delaunay triangulation (CGAL) gives each seed its neighbours; the
+   cell of seed i is the domain clipped by the bisector half-space of every
+   neighbour j, nearest first, stopping as soon as the next bisector is
+   farther from the seed than the cell's farthest vertex (it cannot cut).
+   The clipping uses FastCell, an allocation-free copy of
+   ConvexPolyhedron::clip (same arithmetic, same vertex and face order, so
+   the result is bit-identical to clipping a ConvexPolyhedron); the cells
+   are converted to ConvexPolyhedron once at the end.
+------------------------------------------------------------------------- */
+
+#include "ldem_voronoi.h"
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+using namespace LDEM;
+using namespace LDEM::Voronoi;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0)
+{
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+int nthreads(int requested)
+{
+  if (requested > 0) return requested;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw ? (int) hw : 1;
+}
+
+// run f(begin, end) over [0, n) in chunks on nt threads; rethrows the first exception
+void parallel_for(int n, int nt, const std::function<void(int, int, int)> &f)
+{
+  const int chunk = 64;
+  if (nt <= 1 || n < 2 * chunk) {
+    f(0, n, 0);
+    return;
+  }
+  std::atomic<int> next(0);
+  std::exception_ptr err;
+  std::mutex mtx;
+  auto worker = [&](int tid) {
+    try {
+      for (;;) {
+        const int b = next.fetch_add(chunk);
+        if (b >= n) break;
+        f(b, std::min(n, b + chunk), tid);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mtx);
+      if (!err) err = std::current_exception();
+      next = n;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < nt; t++) pool.emplace_back(worker, t);
+  worker(0);
+  for (auto &th : pool) th.join();
+  if (err) std::rethrow_exception(err);
+}
+
+/* ----------------------------------------------------------------------
+   FastCell: a convex polyhedron in flat arrays with reusable scratch
+   buffers.  clip() reproduces ConvexPolyhedron::clip exactly.
+------------------------------------------------------------------------- */
+
+class FastCell {
+ public:
+  std::vector<Vec3> v;
+  std::vector<int> idx;    // face loops, concatenated
+  std::vector<int> beg;    // face f = idx[beg[f] .. beg[f+1])
+  std::vector<std::int64_t> tag;
+
+  int nfaces() const { return (int) tag.size(); }
+
+  void set(const ConvexPolyhedron &p)
+  {
+    v = p.verts;
+    idx.clear();
+    beg.assign(1, 0);
+    tag.clear();
+    for (const auto &f : p.faces) {
+      idx.insert(idx.end(), f.v.begin(), f.v.end());
+      beg.push_back(idx.size());
+      tag.push_back(f.tag);
+    }
+  }
+
+  void get(ConvexPolyhedron &p) const
+  {
+    p.verts = v;
+    p.faces.resize(tag.size());
+    for (int f = 0; f < nfaces(); f++) {
+      p.faces[f].tag = tag[f];
+      p.faces[f].v.assign(idx.begin() + beg[f], idx.begin() + beg[f + 1]);
+    }
+  }
+
+  double max_dist(const Vec3 &p) const
+  {
+    double r2 = 0.0;
+    for (const Vec3 &q : v) r2 = std::max(r2, (q - p).squaredNorm());
+    return std::sqrt(r2);
+  }
+
+  void volume_centroid(double &V, Vec3 &c) const
+  {
+    V = 0.0;
+    c.setZero();
+    if (v.empty()) return;
+    Vec3 o = Vec3::Zero();
+    for (const Vec3 &p : v) o += p;
+    o /= v.size();
+    Vec3 S1 = Vec3::Zero();
+    for (int f = 0; f < nfaces(); f++) {
+      const int b = beg[f], m = beg[f + 1] - b;
+      const Vec3 a = v[idx[b]] - o;
+      for (int k = 1; k + 1 < m; k++) {
+        const Vec3 bb = v[idx[b + k]] - o, cc = v[idx[b + k + 1]] - o;
+        const double vol = a.dot(bb.cross(cc)) / 6.0;
+        V += vol;
+        S1 += vol * (a + bb + cc) / 4.0;
+      }
+    }
+    c = V > 0.0 ? Vec3(o + S1 / V) : o;
+  }
+
+  bool clip(const Vec3 &n, double d, std::int64_t ftag, double eps)
+  {
+    const int nv = v.size();
+    dist.resize(nv);
+    side.resize(nv);
+    bool any_out = false, any_in = false;
+    for (int i = 0; i < nv; i++) {
+      dist[i] = n.dot(v[i]) - d;
+      if (dist[i] > eps) any_out = true;
+      if (dist[i] < -eps) any_in = true;
+    }
+    if (!any_out) return false;
+    if (!any_in) {
+      v.clear();
+      idx.clear();
+      beg.assign(1, 0);
+      tag.clear();
+      return true;
+    }
+    for (int i = 0; i < nv; i++) side[i] = dist[i] > eps ? 1 : (dist[i] < -eps ? -1 : 0);
+
+    v2.clear();
+    remap.assign(nv, -1);
+    onplane.clear();
+    for (int i = 0; i < nv; i++)
+      if (side[i] <= 0) {
+        remap[i] = v2.size();
+        v2.push_back(v[i]);
+        if (side[i] == 0) onplane.push_back(remap[i]);
+      }
+    cuts.clear();
+    auto cut_vertex = [&](int a, int b) {
+      const int lo = std::min(a, b), hi = std::max(a, b);
+      for (const Cut &c : cuts)
+        if (c.a == lo && c.b == hi) return c.id;
+      const int in = side[a] < 0 ? a : b, out = side[a] < 0 ? b : a;
+      const double lam = dist[in] / (dist[in] - dist[out]);
+      v2.push_back(v[in] + lam * (v[out] - v[in]));
+      const int id = v2.size() - 1;
+      cuts.push_back({lo, hi, id});
+      onplane.push_back(id);
+      return id;
+    };
+
+    idx2.clear();
+    beg2.assign(1, 0);
+    tag2.clear();
+    for (int f = 0; f < nfaces(); f++) {
+      const int b = beg[f], m = beg[f + 1] - b;
+      const std::size_t start = idx2.size();
+      for (int k = 0; k < m; k++) {
+        const int a = idx[b + k], c = idx[b + (k + 1) % m];
+        if (side[a] <= 0) idx2.push_back(remap[a]);
+        if ((side[a] < 0 && side[c] > 0) || (side[a] > 0 && side[c] < 0))
+          idx2.push_back(cut_vertex(a, c));
+      }
+      if (idx2.size() - start >= 3) {
+        beg2.push_back(idx2.size());
+        tag2.push_back(tag[f]);
+      } else
+        idx2.resize(start);
+    }
+
+    std::sort(onplane.begin(), onplane.end());
+    onplane.erase(std::unique(onplane.begin(), onplane.end()), onplane.end());
+    if (onplane.size() >= 3) {
+      Vec3 c = Vec3::Zero();
+      for (int i : onplane) c += v2[i];
+      c /= onplane.size();
+      const Vec3 u = (std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)).cross(n).normalized();
+      const Vec3 w = n.cross(u);
+      ang.clear();
+      for (int i : onplane) {
+        const Vec3 r = v2[i] - c;
+        ang.emplace_back(std::atan2(r.dot(w), r.dot(u)), i);
+      }
+      std::sort(ang.begin(), ang.end());
+      for (auto &a : ang) idx2.push_back(a.second);
+      beg2.push_back(idx2.size());
+      tag2.push_back(ftag);
+    }
+
+    // compact: vertices renumbered in order of first use (as remove_small_faces(0))
+    used.assign(v2.size(), -1);
+    v.clear();
+    for (int &i : idx2) {
+      if (used[i] < 0) {
+        used[i] = v.size();
+        v.push_back(v2[i]);
+      }
+      i = used[i];
+    }
+    std::swap(idx, idx2);
+    std::swap(beg, beg2);
+    std::swap(tag, tag2);
+    return true;
+  }
+
+ private:
+  struct Cut {
+    int a, b, id;
+  };
+  std::vector<Vec3> v2;
+  std::vector<int> idx2, beg2;
+  std::vector<std::int64_t> tag2;
+  std::vector<double> dist;
+  std::vector<signed char> side;
+  std::vector<int> remap, onplane, used;
+  std::vector<Cut> cuts;
+  std::vector<std::pair<double, int>> ang;
+};
+
+/* ---------------------------------------------------------------------- */
+// Delaunay neighbours (CSR)
+
+struct Neighbours {
+  std::vector<int> beg, nbr;
+};
+
+Neighbours delaunay_neighbours(const std::vector<Vec3> &seeds)
+{
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
+  using Tds = CGAL::Triangulation_data_structure_3<Vb>;
+  using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
+
+  const int n = seeds.size();
+  std::vector<std::pair<K::Point_3, int>> pts;
+  pts.reserve(n);
+  for (int i = 0; i < n; i++) pts.emplace_back(K::Point_3(seeds[i][0], seeds[i][1], seeds[i][2]), i);
+  DT dt(pts.begin(), pts.end());
+  if ((int) dt.number_of_vertices() != n)
+    throw std::runtime_error("ldem-voronoi: " + std::to_string(n - (int) dt.number_of_vertices()) +
+                             " coincident seed(s); cannot tessellate");
+  if (dt.dimension() != 3)
+    throw std::runtime_error("ldem-voronoi: the seeds are coplanar (Delaunay dimension " +
+                             std::to_string(dt.dimension()) + ")");
+
+  // neighbours from the finite cells (iterating the finite cells is much
+  // cheaper than CGAL's finite-edge iterator; every finite edge belongs to a
+  // finite cell): cells incident to each vertex, then their vertices, deduplicated
+  std::vector<std::array<int, 4>> tets;
+  tets.reserve(dt.number_of_finite_cells());
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
+    tets.push_back({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(),
+                    c->vertex(3)->info()});
+  std::vector<int> cbeg(n + 1, 0);
+  for (const auto &t : tets)
+    for (int k = 0; k < 4; k++) cbeg[t[k] + 1]++;
+  for (int i = 0; i < n; i++) cbeg[i + 1] += cbeg[i];
+  std::vector<int> inc(cbeg[n]);
+  {
+    std::vector<int> fill(cbeg.begin(), cbeg.end() - 1);
+    for (int c = 0; c < (int) tets.size(); c++)
+      for (int k = 0; k < 4; k++) inc[fill[tets[c][k]]++] = c;
+  }
+  Neighbours nb;
+  nb.beg.assign(n + 1, 0);
+  nb.nbr.reserve(16 * (std::size_t) n);
+  std::vector<int> stamp(n, -1);
+  for (int i = 0; i < n; i++) {
+    stamp[i] = i;
+    for (int m = cbeg[i]; m < cbeg[i + 1]; m++)
+      for (int k = 0; k < 4; k++) {
+        const int j = tets[inc[m]][k];
+        if (stamp[j] != i) {
+          stamp[j] = i;
+          nb.nbr.push_back(j);
+        }
+      }
+    nb.beg[i + 1] = nb.nbr.size();
+  }
+  return nb;
+}
+
+/* ---------------------------------------------------------------------- */
+// all cells of one tessellation; visit(i, cell) is called for each
+
+void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
+                 const std::function<void(int, const FastCell &)> &visit, TessellationStats *stats)
+{
+  const int n = seeds.size();
+  auto t0 = Clock::now();
+  const Neighbours nb = delaunay_neighbours(seeds);
+  if (stats) stats->t_delaunay += seconds_since(t0);
+  t0 = Clock::now();
+
+  const double eps = 1e-12 * dom.size();
+  // start polyhedron: the box itself, or for the cylinder a box around the
+  // prism whose side planes are applied after the bisectors (only those that
+  // can reach the cell); tags -1..-4 of that box never survive.
+  ConvexPolyhedron start;
+  std::vector<Domain::Plane> sides;
+  if (dom.kind == Domain::BOX)
+    start = dom.polyhedron();
+  else {
+    const double b = 1.01 * dom.circumradius();
+    start = ConvexPolyhedron::box(Vec3(-b, -b, -0.5 * dom.H), Vec3(b, b, 0.5 * dom.H));
+    for (const auto &p : dom.planes())
+      if (p.tag == -10) sides.push_back(p);
+  }
+
+  const int nt = nthreads(threads);
+  std::vector<FastCell> cell(nt);
+  std::vector<std::vector<std::pair<double, int>>> order(nt);
+  parallel_for(n, nt, [&](int b, int e, int tid) {
+    FastCell &c = cell[tid];
+    auto &ord = order[tid];
+    for (int i = b; i < e; i++) {
+      const Vec3 &xi = seeds[i];
+      c.set(start);
+      ord.clear();
+      for (int k = nb.beg[i]; k < nb.beg[i + 1]; k++) {
+        const int j = nb.nbr[k];
+        ord.emplace_back((seeds[j] - xi).squaredNorm(), j);
+      }
+      std::sort(ord.begin(), ord.end());
+      double rmax = c.max_dist(xi);
+      for (const auto &o : ord) {
+        const double r = std::sqrt(o.first);
+        if (0.5 * r >= rmax) break;    // this and all farther bisectors miss the cell
+        const Vec3 &xj = seeds[o.second];
+        const Vec3 nrm = (xj - xi) / r;
+        const double d = nrm.dot(xi + xj) / 2.0;
+        if (c.clip(nrm, d, o.second + 1, eps)) {
+          if (c.v.empty()) break;
+          rmax = c.max_dist(xi);
+        }
+      }
+      for (const auto &p : sides) {
+        if (c.v.empty()) break;
+        if (p.d - p.n.dot(xi) >= rmax) continue;
+        if (c.clip(p.n, p.d, p.tag, eps)) rmax = c.max_dist(xi);
+      }
+      if (c.v.empty())
+        throw std::runtime_error("ldem-voronoi: empty cell for seed " + std::to_string(i + 1) +
+                                 " (seed outside the domain?)");
+      visit(i, c);
+    }
+  });
+  if (stats) stats->t_cells += seconds_since(t0);
+}
+
+}    // namespace
+
+/* ====================================================================== */
+
+Domain Domain::box(double lx, double ly, double lz)
+{
+  Domain d;
+  d.kind = BOX;
+  d.L = Vec3(lx, ly, lz);
+  return d;
+}
+
+Domain Domain::cylinder(double dd, double h, int sides, bool inscribed)
+{
+  Domain d;
+  d.kind = CYLINDER;
+  d.D = dd;
+  d.H = h;
+  d.sides = sides;
+  d.inscribed = inscribed;
+  return d;
+}
+
+double Domain::circumradius() const
+{
+  const double R = 0.5 * D;
+  if (inscribed) return R;
+  const int M = sides;
+  return R * std::sqrt(2.0 * M_PI / (M * std::sin(2.0 * M_PI / M)));
+}
+
+double Domain::apothem() const { return circumradius() * std::cos(M_PI / sides); }
+
+double Domain::exact_volume() const
+{
+  if (kind == BOX) return L[0] * L[1] * L[2];
+  return M_PI * 0.25 * D * D * H;
+}
+
+double Domain::polyhedron_volume() const
+{
+  if (kind == BOX) return L[0] * L[1] * L[2];
+  const double rc = circumradius();
+  return 0.5 * sides * rc * rc * std::sin(2.0 * M_PI / sides) * H;
+}
+
+double Domain::size() const
+{
+  if (kind == BOX) return L.maxCoeff();
+  return std::max(D, H);
+}
+
+Vec3 Domain::bbox_lo() const { return -bbox_hi(); }
+
+Vec3 Domain::bbox_hi() const
+{
+  if (kind == BOX) return 0.5 * L;
+  // the nominal cylinder, enlarged to the prism's vertices where they stick out
+  const double R = 0.5 * D, rc = circumradius(), dphi = 2.0 * M_PI / sides;
+  double xm = R, ym = R;
+  for (int k = 0; k < sides; k++) {
+    xm = std::max(xm, std::abs(rc * std::cos((k + 0.5) * dphi)));
+    ym = std::max(ym, std::abs(rc * std::sin((k + 0.5) * dphi)));
+  }
+  return Vec3(xm, ym, 0.5 * H);
+}
+
+ConvexPolyhedron Domain::polyhedron() const
+{
+  if (kind == BOX) return ConvexPolyhedron::box(-0.5 * L, 0.5 * L);
+  return ConvexPolyhedron::prism(0.0, 0.0, circumradius(), -0.5 * H, 0.5 * H, sides);
+}
+
+std::vector<Domain::Plane> Domain::planes() const
+{
+  std::vector<Plane> p;
+  if (kind == BOX) {
+    for (int a = 0; a < 3; a++) {
+      Vec3 e = Vec3::Zero();
+      e[a] = 1.0;
+      p.push_back({-e, 0.5 * L[a], -(2 * a + 1)});
+      p.push_back({e, 0.5 * L[a], -(2 * a + 2)});
+    }
+    return p;
+  }
+  // face k of ConvexPolyhedron::prism joins the vertices at (k+1/2) and (k+3/2) dphi
+  const double dphi = 2.0 * M_PI / sides, a = apothem();
+  for (int k = 0; k < sides; k++) {
+    const double phi = (k + 1) * dphi;
+    p.push_back({Vec3(std::cos(phi), std::sin(phi), 0.0), a, -10});
+  }
+  p.push_back({Vec3(0, 0, -1), 0.5 * H, -5});
+  p.push_back({Vec3(0, 0, 1), 0.5 * H, -6});
+  return p;
+}
+
+bool Domain::inside(const Vec3 &x) const
+{
+  for (const Plane &p : planes())
+    if (p.n.dot(x) >= p.d) return false;
+  return true;
+}
+
+/* ---------------------------------------------------------------------- */
+
+std::vector<Vec3> LDEM::Voronoi::random_seeds(const Domain &dom, int n, std::uint64_t seed)
+{
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const Vec3 lo = dom.bbox_lo(), hi = dom.bbox_hi();
+  const std::vector<Domain::Plane> planes = dom.planes();
+  // keep seeds a little away from the surface (1e-9 of the size), so that no
+  // cell degenerates
+  const double margin = 1e-9 * dom.size();
+  std::vector<Vec3> s;
+  s.reserve(n);
+  while ((int) s.size() < n) {
+    Vec3 x;
+    for (int k = 0; k < 3; k++) x[k] = lo[k] + (hi[k] - lo[k]) * U(rng);
+    bool ok = true;
+    for (const auto &p : planes)
+      if (p.n.dot(x) > p.d - margin) {
+        ok = false;
+        break;
+      }
+    if (ok) s.push_back(x);
+  }
+  return s;
+}
+
+std::vector<Vec3> LDEM::Voronoi::lattice_seeds(const Domain &dom, int nx, int ny, int nz)
+{
+  if (dom.kind != Domain::BOX) throw std::runtime_error("ldem-voronoi: --lattice needs --box");
+  std::vector<Vec3> s;
+  s.reserve((std::size_t) nx * ny * nz);
+  const Vec3 lo = dom.bbox_lo();
+  for (int k = 0; k < nz; k++)
+    for (int j = 0; j < ny; j++)
+      for (int i = 0; i < nx; i++)
+        s.emplace_back(lo[0] + (i + 0.5) * dom.L[0] / nx, lo[1] + (j + 0.5) * dom.L[1] / ny,
+                       lo[2] + (k + 0.5) * dom.L[2] / nz);
+  return s;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void LDEM::Voronoi::cell_centroids(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
+                                   std::vector<Vec3> &centroid, std::vector<double> &volume,
+                                   TessellationStats *stats)
+{
+  centroid.assign(seeds.size(), Vec3::Zero());
+  volume.assign(seeds.size(), 0.0);
+  build_cells(
+      dom, seeds, threads,
+      [&](int i, const FastCell &c) { c.volume_centroid(volume[i], centroid[i]); }, stats);
+}
+
+Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seeds,
+                                       const TessellateOptions &opt)
+{
+  const int n = seeds.size();
+  if (n < 2) throw std::runtime_error("ldem-voronoi: need at least 2 grains");
+  Tessellation T;
+  T.domain = dom;
+  for (const Vec3 &x : seeds)
+    if (!dom.inside(x)) throw std::runtime_error("ldem-voronoi: a seed lies outside the domain");
+
+  // Lloyd iterations
+  auto t0 = Clock::now();
+  std::vector<Vec3> cen;
+  std::vector<double> vol;
+  for (int it = 0; it < opt.lloyd; it++) {
+    cell_centroids(dom, seeds, opt.threads, cen, vol, &T.stats);
+    seeds = cen;
+    T.stats.lloyd_iterations++;
+  }
+  T.stats.t_lloyd = seconds_since(t0);
+
+  // final tessellation
+  t0 = Clock::now();
+  T.cells.assign(n, ConvexPolyhedron());
+  build_cells(dom, seeds, opt.threads, [&](int i, const FastCell &c) { c.get(T.cells[i]); },
+              &T.stats);
+  T.seeds = seeds;
+
+  // remove tiny faces (a face below min_area changes sum(A n) of its cell by
+  // less than min_area, i.e. by ~2e-15 of a mean cell's surface)
+  const double vmean = dom.polyhedron_volume() / n;
+  const double min_area = 1e-14 * std::cbrt(vmean * vmean);
+  T.stats.min_area = min_area;
+  const int nt = nthreads(opt.threads);
+  std::vector<int> nsmall(nt, 0);
+  std::vector<double> amax(nt, 0.0);
+  parallel_for(n, nt, [&](int b, int e, int tid) {
+    for (int i = b; i < e; i++) {
+      ConvexPolyhedron &c = T.cells[i];
+      int small = 0;
+      for (int f = 0; f < (int) c.faces.size(); f++) {
+        const double a = c.facet(f).area;
+        if (a < min_area) {
+          small++;
+          amax[tid] = std::max(amax[tid], a);
+        }
+      }
+      if (small) {
+        c.remove_small_faces(min_area);
+        nsmall[tid] += small;
+      }
+    }
+  });
+
+  // facet consistency: face (i, tag j) <=> face (j, tag i)
+  std::vector<std::vector<std::int64_t>> tags(n);
+  for (int i = 0; i < n; i++) {
+    for (const auto &f : T.cells[i].faces)
+      if (f.tag > 0) tags[i].push_back(f.tag);
+    std::sort(tags[i].begin(), tags[i].end());
+  }
+  std::vector<int> ndrop(nt, 0);
+  parallel_for(n, nt, [&](int b, int e, int tid) {
+    for (int i = b; i < e; i++) {
+      ConvexPolyhedron &c = T.cells[i];
+      std::vector<ConvexPolyhedron::Face> keep;
+      bool drop = false;
+      for (int f = 0; f < (int) c.faces.size(); f++) {
+        const std::int64_t j = c.faces[f].tag;
+        bool ok = true;
+        if (j > 0) {
+          const auto &tj = tags[j - 1];
+          ok = j != i + 1 && std::binary_search(tj.begin(), tj.end(), (std::int64_t) i + 1);
+        }
+        if (ok)
+          keep.push_back(c.faces[f]);
+        else {
+          drop = true;
+          ndrop[tid]++;
+          amax[tid] = std::max(amax[tid], c.facet(f).area);
+        }
+      }
+      if (drop) {
+        c.faces = std::move(keep);
+        c.remove_small_faces(0.0);    // compacts the vertices
+      }
+    }
+  });
+  for (int t = 0; t < nt; t++) {
+    T.stats.removed_small += nsmall[t];
+    T.stats.dropped_unmatched += ndrop[t];
+    T.stats.dropped_max_area = std::max(T.stats.dropped_max_area, amax[t]);
+  }
+  T.stats.t_final = seconds_since(t0);
+  return T;
+}

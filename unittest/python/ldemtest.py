@@ -1,0 +1,138 @@
+"""Shared helpers for LDEM's whole-LAMMPS tests (run by ctest with /usr/bin/python3).
+
+The environment comes from unittest/CMakeLists.txt: LDEM_LMP (the lmp binary),
+LDEM_VORONOI (the pre-processor), LDEM_ROOT (the repository), LDEM_BUILD.
+"""
+import os
+import re
+import subprocess
+import numpy as np
+
+LMP = os.environ.get("LDEM_LMP", "lmp")
+VORONOI = os.environ.get("LDEM_VORONOI", "ldem-voronoi")
+ROOT = os.environ.get("LDEM_ROOT", os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
+
+READ_DATA = ("read_data {file} fix LDEM_GRAINS NULL Grains "
+             "fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces")
+
+
+class LammpsResult:
+    def __init__(self, proc, log):
+        self.returncode = proc.returncode
+        self.stdout = proc.stdout
+        self.stderr = proc.stderr
+        self.log = log
+
+    @property
+    def output(self):
+        return self.stdout + self.stderr
+
+    def error_message(self):
+        m = re.search(r"ERROR(?: on proc \d+)?: (.*)", self.output)
+        return m.group(1) if m else None
+
+
+def run_lammps(script, workdir, nprocs=1, timeout=600, name="in.test"):
+    """Run an input script with lmp (under mpirun for nprocs > 1)."""
+    path = os.path.join(workdir, name)
+    with open(path, "w") as f:
+        f.write(script)
+    cmd = [LMP, "-in", name, "-log", "log.lammps", "-echo", "screen"]
+    if nprocs > 1:
+        cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
+                          env=env)
+    log = ""
+    if os.path.exists(os.path.join(workdir, "log.lammps")):
+        with open(os.path.join(workdir, "log.lammps")) as f:
+            log = f.read()
+    return LammpsResult(proc, log)
+
+
+def run_voronoi(args, workdir, timeout=600):
+    proc = subprocess.run([VORONOI] + [str(a) for a in args], cwd=workdir, capture_output=True,
+                          text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+# ---------------------------------------------------------------------------
+# data files
+
+
+def parse_data(path):
+    """Parse an LDEM data file into a dict of header counts and section line lists."""
+    with open(path) as f:
+        lines = f.read().split("\n")
+    header, sections, current = {}, {}, None
+    names = {"Atoms", "Velocities", "Bonds", "Grains", "Vertices", "Faces", "Masses",
+             "Bond Coeffs", "Pair Coeffs", "PairIJ Coeffs"}
+    for raw in lines[1:]:
+        line = raw.split("#")[0].strip()
+        if not line:
+            continue
+        if line in names:
+            current = line
+            sections[current] = []
+            continue
+        if current is None:
+            m = re.match(r"^(\S+)\s+(\S+)\s+(\w+ ?\w*)$", line)
+            words = line.split()
+            if len(words) >= 2 and words[-1] in ("atoms", "bonds", "vertices", "faces"):
+                header[words[-1]] = int(words[0])
+            elif len(words) >= 3 and words[-2] == "atom" and words[-1] == "types":
+                header["atom types"] = int(words[0])
+            elif len(words) >= 3 and words[-2] == "bond" and words[-1] == "types":
+                header["bond types"] = int(words[0])
+            elif len(words) == 4 and words[2].endswith("lo"):
+                header[words[2]] = (float(words[0]), float(words[1]))
+            continue
+        sections[current].append(line.split())
+    return header, sections
+
+
+def cube_lattice(nx, ny, nz, a=1.0, density=2500.0, axis=(0.0, 0.0, 1.0)):
+    """A regular lattice of cube grains of edge a, as the text of an LDEM data file.
+
+    Written independently of the pre-processor, so that the LAMMPS side can be tested on
+    its own (analytic volume, inertia, facets)."""
+    n = nx * ny * nz
+    ids = {}
+    for k in range(nz):
+        for j in range(ny):
+            for i in range(nx):
+                ids[(i, j, k)] = len(ids) + 1
+    V = a ** 3
+    m = density * V
+    I = m * a * a / 6.0
+    r = 0.5 * a
+    corners = [(x, y, z) for z in (-0.5, 0.5) for y in (-0.5, 0.5) for x in (-0.5, 0.5)]
+    # faces ccw from outside: same table as LDEM::ConvexPolyhedron::box
+    faces = [((0, 4, 6, 2), (-1, 0, 0), -1), ((1, 3, 7, 5), (1, 0, 0), -2),
+             ((0, 1, 5, 4), (0, -1, 0), -3), ((2, 6, 7, 3), (0, 1, 0), -4),
+             ((0, 2, 3, 1), (0, 0, -1), -5), ((4, 5, 7, 6), (0, 0, 1), -6)]
+    atoms, grains, verts, flines, bonds = [], [], [], [], []
+    for (i, j, k), gid in ids.items():
+        c = ((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a)
+        atoms.append(f"{gid} 1 {V:.17g} {m:.17g} {r:.17g} {c[0]:.17g} {c[1]:.17g} {c[2]:.17g}")
+        grains.append(f"{gid} {I:.17g} {I:.17g} {I:.17g} 1 0 0 0 {axis[0]} {axis[1]} {axis[2]}")
+        for q, (x, y, z) in enumerate(corners):
+            verts.append(f"{gid} {q} {c[0] + x * a:.17g} {c[1] + y * a:.17g} {c[2] + z * a:.17g}")
+        for fi, (loop, nrm, btag) in enumerate(faces):
+            nb = (i + nrm[0], j + nrm[1], k + nrm[2])
+            tag = ids.get(nb, btag)
+            h = a
+            flines.append(f"{gid} {fi} {tag} {h:.17g} 4 " + " ".join(map(str, loop)))
+            if tag > gid:
+                bonds.append((gid, tag))
+    out = ["LDEM grains: cube lattice written by unittest/python/ldemtest.py", "",
+           f"{n} atoms", "1 atom types", f"{len(bonds)} bonds", "1 bond types",
+           f"{len(verts)} vertices", f"{len(flines)} faces", "",
+           f"{-0.5 * a} {(nx + 0.5) * a} xlo xhi", f"{-0.5 * a} {(ny + 0.5) * a} ylo yhi",
+           f"{-0.5 * a} {(nz + 0.5) * a} zlo zhi", "", "Atoms # grain", ""] + atoms
+    out += ["", "Bonds", ""] + [f"{b + 1} 1 {p} {q}" for b, (p, q) in enumerate(bonds)]
+    out += ["", "Grains", ""] + grains + ["", "Vertices", ""] + verts
+    out += ["", "Faces", ""] + flines + [""]
+    return "\n".join(out)

@@ -1,0 +1,278 @@
+"""atom_style grain: read_data, write_data, restart, MPI, and bad input.
+
+Acceptance tests of the foundation issue: a 1000-grain cylinder read with 1 and 2 MPI
+ranks gives the same totals; write_data -> read_data and restart preserve every value;
+malformed data files stop with a LAMMPS error that names the problem.
+"""
+import os
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from ldemtest import READ_DATA, cube_lattice, parse_data, run_lammps, run_voronoi
+
+HEAD = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.02
+"""
+
+TOTALS = """
+bond_style zero
+bond_coeff *
+compute p all property/atom volume inertia1 inertia2 inertia3 nfaces nvertices
+compute s all reduce sum c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]
+variable mass equal mass(all)
+thermo_style custom step atoms c_s[1]
+run 0 post no
+print "TOTALS $(count(all)) $(v_mass:%.17g) $(c_s[1]:%.17g) $(c_s[2]:%.17g) $(c_s[3]:%.17g) $(c_s[4]:%.17g) $(c_s[5]:%.0f) $(c_s[6]:%.0f) $(bonds:%.0f)"
+"""
+
+
+def totals(res):
+    assert res.returncode == 0, res.output[-3000:]
+    m = re.search(r"^TOTALS (.*)$", res.stdout, re.M)
+    assert m, res.stdout[-2000:]
+    return np.array([float(v) for v in m.group(1).split()])
+
+
+@pytest.fixture(scope="module")
+def cylinder(tmp_path_factory):
+    """The Asan specimen size: a 54 x 135 mm cylinder of about 1000 grains."""
+    d = tmp_path_factory.mktemp("cyl")
+    run_voronoi(["--cylinder", 0.054, 0.135, "--grains", 1000, "--seed", 7,
+                 "--cleavage-angle", 30, "--cleavage-axis", "y", "-o", "cyl.data"], d)
+    return d / "cyl.data"
+
+
+def sections_by_id(path):
+    """Map section -> {key: values} with numeric values, keyed the way each section is."""
+    header, sec = parse_data(path)
+    out = {"header": header}
+    for name, rows in sec.items():
+        table = {}
+        for w in rows:
+            if name in ("Atoms", "Grains", "Velocities"):
+                table[int(w[0])] = np.array([float(v) for v in w[1:]])
+            elif name == "Bonds":
+                key = (int(w[2]), int(w[3]))
+                table[key] = int(w[1])
+            elif name in ("Vertices", "Faces"):
+                table[(int(w[0]), int(w[1]))] = np.array([float(v) for v in w[2:]])
+        out[name] = table
+    return out
+
+
+def assert_same_data(a, b, rtol=1e-12, atol_scale=1e-12):
+    A, B = sections_by_id(a), sections_by_id(b)
+    for key in ("atoms", "bonds", "vertices", "faces"):
+        assert A["header"][key] == B["header"][key], key
+    for name in ("Atoms", "Bonds", "Grains", "Vertices", "Faces"):
+        assert set(A[name]) == set(B[name]), name
+        for k, va in A[name].items():
+            vb = B[name][k]
+            if name == "Atoms":
+                va, vb = va[:7], vb[:7]    # image flags may differ
+            if name == "Bonds":
+                assert va == vb
+                continue
+            scale = np.maximum(np.abs(va), np.abs(vb))
+            if name in ("Vertices", "Atoms"):
+                scale = np.maximum(scale, 1e-3)    # absolute floor: 1e-15 m on mm grains
+            np.testing.assert_array_less(np.abs(va - vb), rtol * scale + 1e-300,
+                                         err_msg=f"{name} {k}")
+
+
+# ---------------------------------------------------------------------------
+
+
+def test_cube_lattice_analytic(tmp_path):
+    """Cube grains written independently of the pre-processor: exact totals."""
+    a, n = 0.01, (4, 3, 2)
+    (tmp_path / "c.data").write_text(cube_lattice(*n, a=a))
+    res = run_lammps(HEAD + READ_DATA.format(file="c.data") + TOTALS, tmp_path)
+    t = totals(res)
+    N = n[0] * n[1] * n[2]
+    m = 2500 * a**3
+    assert t[0] == N
+    assert t[1] == pytest.approx(N * m, rel=1e-14)
+    assert t[2] == pytest.approx(N * a**3, rel=1e-14)
+    for k in (3, 4, 5):
+        assert t[k] == pytest.approx(N * m * a * a / 6, rel=1e-14)
+    assert t[6] == 6 * N and t[7] == 8 * N
+    nb = (n[0] - 1) * n[1] * n[2] + n[0] * (n[1] - 1) * n[2] + n[0] * n[1] * (n[2] - 1)
+    assert t[8] == nb
+
+
+def test_lmp_lists_ldem():
+    import subprocess
+    from ldemtest import LMP
+    out = subprocess.run([LMP, "-h"], capture_output=True, text=True).stdout
+    pkgs = out.split("Installed packages:")[1].split("List of individual style options")[0]
+    assert "LDEM" in pkgs.split()
+    for style in ("grain",):
+        assert re.search(rf"\b{re.escape(style)}\b", out.split("Atom styles:")[1].split("Integrate")[0])
+
+
+def test_python_module(tmp_path):
+    """LAMMPS' Python module, from /usr/bin/python3, runs an LDEM input."""
+    from lammps import lammps
+    (tmp_path / "c.data").write_text(cube_lattice(2, 2, 2, a=0.01))
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        lmp = lammps(cmdargs=["-log", "none", "-screen", "none"])
+        assert "LDEM" in lmp.installed_packages
+        lmp.commands_string(HEAD + READ_DATA.format(file="c.data"))
+        assert lmp.get_natoms() == 8
+        lmp.commands_string("compute p all property/atom volume\ncompute s all reduce sum c_p\n"
+                            "bond_style zero\nbond_coeff *\nrun 0 post no")
+        assert lmp.extract_compute("s", 0, 0) == pytest.approx(8e-6, rel=1e-14)
+        lmp.close()
+    finally:
+        os.chdir(cwd)
+
+
+def test_cylinder_1_vs_2_ranks(cylinder, tmp_path):
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    script = HEAD + READ_DATA.format(file="cyl.data") + TOTALS
+    t1 = totals(run_lammps(script, tmp_path, nprocs=1))
+    t2 = totals(run_lammps(script, tmp_path, nprocs=2))
+    assert t1[0] == t2[0] > 900
+    np.testing.assert_allclose(t2, t1, rtol=1e-12)
+    # the grains fill the specimen: volume of the equal-area prism = cylinder volume
+    assert t1[2] == pytest.approx(np.pi * 0.027**2 * 0.135, rel=1e-10)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_write_read_round_trip(cylinder, tmp_path, nprocs):
+    """read_data -> write_data -> read_data -> write_data, and restart, keep every value;
+    grains moved across the rank boundary keep theirs too."""
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    script = HEAD + READ_DATA.format(file="cyl.data") + """
+bond_style zero
+bond_coeff *
+write_data w1.data
+write_restart w1.restart
+"""
+    res = run_lammps(script, tmp_path, nprocs=nprocs)
+    assert res.returncode == 0, res.output[-3000:]
+    assert_same_data(tmp_path / "cyl.data", tmp_path / "w1.data")
+
+    script2 = HEAD + READ_DATA.format(file="w1.data") + """
+bond_style zero
+bond_coeff *
+write_data w2.data
+"""
+    res = run_lammps(script2, tmp_path, nprocs=nprocs)
+    assert res.returncode == 0, res.output[-3000:]
+    assert_same_data(tmp_path / "w1.data", tmp_path / "w2.data")
+    assert (tmp_path / "w1.data").read_text().split("\n", 1)[1] == \
+        (tmp_path / "w2.data").read_text().split("\n", 1)[1] or nprocs > 1
+
+    script3 = """read_restart w1.restart
+bond_style zero
+bond_coeff *
+write_data w3.data
+"""
+    res = run_lammps(script3, tmp_path, nprocs=nprocs)
+    assert res.returncode == 0, res.output[-3000:]
+    assert_same_data(tmp_path / "w1.data", tmp_path / "w3.data")
+
+
+def test_migration_keeps_grains(cylinder, tmp_path):
+    """Grains that cross from one rank to the other carry their polyhedra."""
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    script = HEAD + READ_DATA.format(file="cyl.data") + """
+bond_style zero
+bond_coeff *
+change_box all x final -0.1 0.1 boundary f s s
+displace_atoms all move 0.04 0 0 units box
+run 0 post no
+displace_atoms all move -0.04 0 0 units box
+write_data moved.data
+"""
+    r1 = run_lammps(script.replace("moved.data", "m1.data"), tmp_path, nprocs=1)
+    assert r1.returncode == 0, r1.output[-3000:]
+    r2 = run_lammps(script.replace("moved.data", "m2.data"), tmp_path, nprocs=2)
+    assert r2.returncode == 0, r2.output[-3000:]
+    assert "2 by 1 by 1" in r2.output
+    assert_same_data(tmp_path / "cyl.data", tmp_path / "m2.data", rtol=1e-11)
+    assert_same_data(tmp_path / "m1.data", tmp_path / "m2.data")
+
+
+# ---------------------------------------------------------------------------
+# bad input: a LAMMPS error that names the problem, no crash, no hang
+
+
+def edit_data(text, section, fn):
+    """Apply fn to the list of lines of one section."""
+    lines = text.split("\n")
+    i = [l.split("#")[0].strip() for l in lines].index(section)
+    j = i + 2
+    k = j
+    while k < len(lines) and lines[k].strip():
+        k += 1
+    body = fn(lines[j:k])
+    return "\n".join(lines[:j] + body + lines[k:])
+
+
+def drop_section(text, section):
+    lines = text.split("\n")
+    i = [l.split("#")[0].strip() for l in lines].index(section)
+    k = i + 2
+    while k < len(lines) and lines[k].strip():
+        k += 1
+    return "\n".join(lines[:i] + lines[k + 1:])
+
+
+def set_field(line, idx, value):
+    w = line.split()
+    w[idx] = value
+    return " ".join(w)
+
+
+BAD = {
+    "missing Grains section": (lambda t: drop_section(t, "Grains"),
+                               r"grain 1 has no Grains entry; is the Grains section missing"),
+    "missing Faces section": (lambda t: drop_section(t, "Faces"), r"have no polyhedron"),
+    "truncated Grains line": (lambda t: edit_data(t, "Grains", lambda L: [L[0][:40]] + L[1:]),
+                              r"Grains section: the line of grain 1 has \d+ values, expected 11"),
+    "truncated Atoms line": (lambda t: edit_data(t, "Atoms", lambda L: L[:3] + [" ".join(L[3].split()[:5])] + L[4:]),
+                             r"Incorrect format .*Atoms"),
+    "negative volume": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 2, "-1e-9")] + L[1:]),
+                        r"Invalid volume -1e-09 of grain 1 in the Atoms section"),
+    "bond to missing grain": (lambda t: edit_data(t, "Bonds", lambda L: [set_field(L[0], 3, "99999")] + L[1:]),
+                              r"Invalid atom ID in Bonds section"),
+    "face uses missing vertex": (lambda t: edit_data(t, "Faces", lambda L: [set_field(L[0], 5, "77")] + L[1:]),
+                                 r"Faces section: face 0 of grain 1 uses vertex 77"),
+    "grain line for missing grain": (lambda t: edit_data(t, "Grains", lambda L: [set_field(L[0], 0, "99999")] + L[1:]),
+                                     r"Grains section of data file refers to grain 99999, which does not exist"),
+    "degenerate cell": (lambda t: edit_data(t, "Vertices", lambda L: [set_field(L[0], 2, "0.5")] + L[1:]),
+                        r"the polyhedron of grain 1 is invalid"),
+    "not a number": (lambda t: edit_data(t, "Grains", lambda L: [set_field(L[0], 1, "nan")] + L[1:]),
+                     r"Expected floating point|non-positive moment"),
+    "no vertices header": (lambda t: t.replace(" vertices\n", " something\n", 1),
+                           r"Unknown identifier in data file|no 'N vertices' header"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input(tmp_path, case):
+    edit, message = BAD[case]
+    text = cube_lattice(3, 2, 2, a=0.01)
+    (tmp_path / "bad.data").write_text(edit(text))
+    script = HEAD + READ_DATA.format(file="bad.data") + """
+bond_style zero
+bond_coeff *
+run 0 post no
+"""
+    res = run_lammps(script, tmp_path, timeout=60)
+    assert res.returncode != 0
+    assert "Segmentation" not in res.output and "signal" not in res.output.lower()
+    msg = res.error_message()
+    assert msg is not None, res.output[-2000:]
+    assert re.search(message, msg), msg
