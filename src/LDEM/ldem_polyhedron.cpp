@@ -171,13 +171,11 @@ FacetProperties LDEM::polygon_properties(const std::vector<Vec3> &loop)
   const int m = loop.size();
   if (m < 3) return fp;
   const Vec3 &o = loop[0];
-  Vec3 avec = Vec3::Zero(), first = Vec3::Zero();
+  Vec3 avec = Vec3::Zero();
   for (int k = 1; k + 1 < m; k++) {
+    // triangle (o, a, b): area vector (a x b)/2
     const Vec3 a = loop[k] - o, b = loop[k + 1] - o;
-    const Vec3 cr = a.cross(b);
-    avec += cr;
-    // triangle (o, a, b): area vector cr/2, centroid (a+b)/3 relative to o
-    first += cr.norm() * (a + b) / 3.0;
+    avec += a.cross(b);
   }
   const double twoA = avec.norm();
   if (twoA <= 0.0) return fp;
@@ -330,31 +328,56 @@ void ConvexPolyhedron::encode(std::vector<double> &out) const
   }
 }
 
+namespace {
+// a count, index or tag stored as a double: finite, integral and within [lo, hi]
+// (checked before the conversion, which is undefined behaviour out of range)
+bool as_integer(double x, double lo, double hi, std::int64_t &out)
+{
+  if (!(x >= lo && x <= hi) || x != std::floor(x)) return false;
+  out = (std::int64_t) x;
+  return true;
+}
+}    // namespace
+
 bool ConvexPolyhedron::decode(const double *buf, int n)
 {
   verts.clear();
   faces.clear();
-  if (n < 2) return false;
-  const int nv = (int) buf[0], nf = (int) buf[1];
+  auto bad = [this]() {
+    verts.clear();
+    faces.clear();
+    return false;
+  };
+  if (!buf || n < 2) return false;
+  std::int64_t nv, nf;
+  if (!as_integer(buf[0], 0, (n - 2) / 3, nv)) return bad();
+  if (!as_integer(buf[1], 0, (n - 2 - 3 * nv) / 5, nf)) return bad();    // a face takes >= 5
   int m = 2;
-  if (nv < 0 || nf < 0 || m + 3 * nv > n) return false;
-  for (int i = 0; i < nv; i++, m += 3) verts.emplace_back(buf[m], buf[m + 1], buf[m + 2]);
+  verts.reserve(nv);
+  for (int i = 0; i < nv; i++, m += 3) {
+    if (!std::isfinite(buf[m]) || !std::isfinite(buf[m + 1]) || !std::isfinite(buf[m + 2]))
+      return bad();
+    verts.emplace_back(buf[m], buf[m + 1], buf[m + 2]);
+  }
+  faces.reserve(nf);
   for (int f = 0; f < nf; f++) {
-    if (m + 2 > n) return false;
+    if (m + 2 > n) return bad();
     Face face;
-    face.tag = (std::int64_t) buf[m];
-    const int k = (int) buf[m + 1];
+    std::int64_t k;
+    if (!as_integer(buf[m], -9007199254740992.0, 9007199254740992.0, face.tag)) return bad();
+    if (!as_integer(buf[m + 1], 3, n - m - 2, k)) return bad();
     m += 2;
-    if (k < 3 || m + k > n) return false;
+    face.v.reserve(k);
     for (int j = 0; j < k; j++) {
-      const int idx = (int) buf[m + j];
-      if (idx < 0 || idx >= nv) return false;
-      face.v.push_back(idx);
+      std::int64_t idx;
+      if (!as_integer(buf[m + j], 0, nv - 1, idx)) return bad();
+      face.v.push_back((int) idx);
     }
     m += k;
     faces.push_back(std::move(face));
   }
-  return m == n;
+  if (m != n) return bad();
+  return true;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -7,9 +7,13 @@
    neighbour j, nearest first, stopping as soon as the next bisector is
    farther from the seed than the cell's farthest vertex (it cannot cut).
    The clipping uses FastCell, an allocation-free copy of
-   ConvexPolyhedron::clip (same arithmetic, same vertex and face order, so
-   the result is bit-identical to clipping a ConvexPolyhedron); the cells
-   are converted to ConvexPolyhedron once at the end.
+   ConvexPolyhedron::clip (same eps rule, same arithmetic, same vertex and
+   face order); the cells are converted to ConvexPolyhedron once at the end.
+   For the cylinder the cell starts as a box around the prism and only the
+   prism side planes that can reach the cell are applied (after the
+   bisectors), which gives the same cell as clipping ConvexPolyhedron::prism
+   up to round-off.  Each cell depends on its seed and neighbours only, so
+   the output does not depend on the number of threads.
 ------------------------------------------------------------------------- */
 
 #include "ldem_voronoi.h"

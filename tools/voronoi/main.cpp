@@ -82,6 +82,7 @@ int main(int argc, char **argv)
   std::uint64_t seed = 12345;
   int lloyd = 10, threads = 0;
   GrainOptions gopt;
+  bool have_types = false;
   bool have_dip = false, have_dipdir = false, have_angle = false, have_axis = false;
   double dip = 0.0, dipdir = 0.0, cangle = 0.0;
   char caxis = 'x';
@@ -193,6 +194,7 @@ int main(int argc, char **argv)
       const long long t = to_int(a, argv[++i]);
       if (t < 1 || t > 1000) fail("--types must be between 1 and 1000");
       gopt.ntypes = (int) t;
+      have_types = true;
     } else if (a == "--type-fractions") {
       need(1);
       fractions = argv[++i];
@@ -239,6 +241,7 @@ int main(int argc, char **argv)
       f.push_back(x);
       p = q + 1;
     }
+    if (!have_types) gopt.ntypes = (int) f.size();    // --type-fractions alone sets T
     if ((int) f.size() != gopt.ntypes)
       fail("--type-fractions needs " + std::to_string(gopt.ntypes) + " values (one per type)");
     double s = 0.0;

@@ -136,3 +136,92 @@ def cube_lattice(nx, ny, nz, a=1.0, density=2500.0, axis=(0.0, 0.0, 1.0)):
     out += ["", "Grains", ""] + grains + ["", "Vertices", ""] + verts
     out += ["", "Faces", ""] + flines + [""]
     return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------
+# grain geometry from a data file
+
+
+class Grains:
+    """Per-grain geometry of an LDEM data file (lab frame), indexed by atom ID."""
+
+    def __init__(self, path):
+        header, sec = parse_data(path)
+        self.header = header
+        self.ids = np.array(sorted(int(w[0]) for w in sec["Atoms"]))
+        idx = {g: k for k, g in enumerate(self.ids)}
+        n = len(self.ids)
+        self.x = np.zeros((n, 3))
+        self.volume = np.zeros(n)
+        self.mass = np.zeros(n)
+        for w in sec["Atoms"]:
+            k = idx[int(w[0])]
+            self.volume[k], self.mass[k] = float(w[2]), float(w[3])
+            self.x[k] = [float(v) for v in w[5:8]]
+        self.quat = np.zeros((n, 4))
+        self.inertia = np.zeros((n, 3))
+        for w in sec["Grains"]:
+            k = idx[int(w[0])]
+            self.inertia[k] = [float(v) for v in w[1:4]]
+            self.quat[k] = [float(v) for v in w[4:8]]
+        self.verts = [dict() for _ in range(n)]
+        for w in sec["Vertices"]:
+            self.verts[idx[int(w[0])]][int(w[1])] = np.array([float(v) for v in w[2:5]])
+        self.faces = [[] for _ in range(n)]    # (neighbour, h, vertex indices)
+        for w in sec["Faces"]:
+            nv = int(w[4])
+            self.faces[idx[int(w[0])]].append((int(w[2]), float(w[3]), [int(v) for v in w[5:5 + nv]]))
+        self.bonds = [(int(w[2]), int(w[3])) for w in sec.get("Bonds", [])]
+        self.index = idx
+
+    def interior(self):
+        """Indices of grains whose faces are all bonded (no specimen surface)."""
+        return np.array([k for k in range(len(self.ids)) if all(t > 0 for t, _, _ in self.faces[k])])
+
+    def facet(self, k, f):
+        """Area, centroid and unit normal of face f of grain k."""
+        loop = np.array([self.verts[k][v] for v in self.faces[k][f][2]])
+        o = loop[0]
+        avec, c = np.zeros(3), np.zeros(3)
+        for a, b in zip(loop[1:-1], loop[2:]):
+            cr = np.cross(a - o, b - o)
+            avec += cr
+            c += np.linalg.norm(cr) * (o + a + b) / 3.0
+        area = 0.5 * np.linalg.norm(avec)
+        return area, c / (2 * area), avec / np.linalg.norm(avec)
+
+    def nuclei(self):
+        """Voronoi nuclei: the point at distance h/2 from every face plane (least squares)."""
+        out = np.zeros((len(self.ids), 3))
+        for k in range(len(self.ids)):
+            A, b = [], []
+            for f, (_, h, _) in enumerate(self.faces[k]):
+                _, c, nrm = self.facet(k, f)
+                A.append(nrm)
+                b.append(nrm @ c - 0.5 * h)
+            out[k] = np.linalg.lstsq(np.array(A), np.array(b), rcond=None)[0]
+        return out
+
+
+def quat_mul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def rot_quat(R):
+    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    from scipy.spatial.transform import Rotation
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    return np.array([w, x, y, z])
+
+
+def expm_skew(W):
+    """Rotation matrix exp(W) of a skew-symmetric 3x3 matrix (Rodrigues)."""
+    w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+    th = np.linalg.norm(w)
+    if th < 1e-300:
+        return np.eye(3)
+    K = W / th
+    return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K

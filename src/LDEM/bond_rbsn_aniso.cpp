@@ -1,0 +1,492 @@
+/* ----------------------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+   bond_style rbsn/aniso (see bond_rbsn_aniso.h, doc/bond_rbsn_aniso.rst)
+------------------------------------------------------------------------- */
+
+#include "bond_rbsn_aniso.h"
+
+#include "atom.h"
+#include "atom_vec_grain.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_bond_history.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+
+#include "ldem_polyhedron.h"
+#include "ldem_rbsn.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace LDEM;
+
+/* ---------------------------------------------------------------------- */
+
+BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
+    Bond(_lmp), E(nullptr), alpha(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr),
+    id_fix_history(nullptr), r0_max_estimate(0.0), nmax_rot(0), rotmat(nullptr)
+{
+  writedata = 1;
+  partial_flag = 0;
+  // placeholder so that the history fix takes this position in the fix list
+  id_fix_dummy = utils::strdup("RBSN_DUMMY_HISTORY");
+  modify->add_fix(fmt::format("{} all DUMMY", id_fix_dummy));
+  id_fix_history = utils::strdup("RBSN_HISTORY");
+}
+
+/* ---------------------------------------------------------------------- */
+
+BondRBSNAniso::~BondRBSNAniso()
+{
+  if (modify->nfix) {
+    if (id_fix_dummy && modify->get_fix_by_id(id_fix_dummy)) modify->delete_fix(id_fix_dummy);
+    if (fix_bond_history && modify->get_fix_by_id(id_fix_history))
+      modify->delete_fix(id_fix_history);
+  }
+  delete[] id_fix_dummy;
+  delete[] id_fix_history;
+  memory->destroy(rotmat);
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(E);
+    memory->destroy(alpha);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->nbondtypes + 1;
+  memory->create(E, np1, "bond:E");
+  memory->create(alpha, np1, "bond:alpha");
+  memory->create(setflag, np1, "bond:setflag");
+  for (int i = 1; i < np1; i++) setflag[i] = 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::settings(int narg, char ** /*arg*/)
+{
+  if (narg != 0) error->all(FLERR, "Illegal bond_style rbsn/aniso command: it takes no arguments");
+}
+
+/* ----------------------------------------------------------------------
+   bond_coeff T E_R [alpha A]
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::coeff(int narg, char **arg)
+{
+  if (narg < 2) error->all(FLERR, "Incorrect args for bond coefficients: bond_coeff T E_R [alpha A]");
+  if (!allocated) allocate();
+  int ilo, ihi;
+  utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
+  const double E_one = utils::numeric(FLERR, arg[1], false, lmp);
+  if (!(E_one > 0.0)) error->all(FLERR, "bond_coeff rbsn/aniso: E_R = {} must be positive", E_one);
+  double alpha_one = 1.0;
+  int iarg = 2;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "alpha") == 0) {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "bond_coeff rbsn/aniso alpha", error);
+      alpha_one = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(alpha_one >= 0.0))
+        error->all(FLERR, "bond_coeff rbsn/aniso: alpha = {} must be >= 0", alpha_one);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown bond_coeff rbsn/aniso keyword {}", arg[iarg]);
+  }
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    E[i] = E_one;
+    alpha[i] = alpha_one;
+    setflag[i] = 1;
+    count++;
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::init_style()
+{
+  if (!dynamic_cast<AtomVecGrain *>(atom->style_match("grain")))
+    error->all(FLERR, "Bond style rbsn/aniso requires atom_style grain");
+  if (!fix_bond_history) {
+    auto newfix = modify->replace_fix(
+        id_fix_dummy, fmt::format("{} all BOND_HISTORY 0 {}", id_fix_history, (int) REC_SIZE), 1);
+    fix_bond_history = dynamic_cast<FixBondHistory *>(newfix);
+    delete[] id_fix_dummy;
+    id_fix_dummy = nullptr;
+  }
+  fix_bond_history->setflag = setflag;
+}
+
+/* ----------------------------------------------------------------------
+   longest bond (centre to centre), for the ghost cutoff check of Comm
+------------------------------------------------------------------------- */
+
+double BondRBSNAniso::equilibrium_distance(int /*i*/)
+{
+  if (r0_max_estimate == 0.0) {
+    double **x = atom->x;
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int m = 0; m < atom->num_bond[i]; m++) {
+        const int j = atom->map(atom->bond_atom[i][m]);
+        if (j < 0) continue;
+        double d[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+        domain->minimum_image(d[0], d[1], d[2]);
+        r0_max_estimate = MAX(r0_max_estimate, sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+      }
+    double tmp;
+    MPI_Allreduce(&r0_max_estimate, &tmp, 1, MPI_DOUBLE, MPI_MAX, world);
+    r0_max_estimate = tmp;
+  }
+  // Comm multiplies by 1.5; bonds between rigid grains barely stretch
+  return r0_max_estimate / 1.5 * 1.1;
+}
+
+/* ----------------------------------------------------------------------
+   rotation matrices of all local and ghost grains, once per step
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::update_rotations()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall > nmax_rot) {
+    nmax_rot = atom->nmax;
+    memory->destroy(rotmat);
+    memory->create(rotmat, nmax_rot, 9, "bond:rotmat");
+  }
+  double **quat = atom->quat;
+  for (int i = 0; i < nall; i++) rbsn::quat_to_mat(quat[i], rotmat[i]);
+}
+
+/* ----------------------------------------------------------------------
+   reference record of every bond slot of every local grain, from the
+   grain's own face towards the partner (the shared facet)
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::store_records()
+{
+  auto avec = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
+  update_rotations();
+  double **x = atom->x;
+  double **quat = atom->quat;
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  double rec[REC_SIZE];
+
+  for (int i = 0; i < nlocal; i++) {
+    const auto &shape = avec->shape[i];
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      if (atom->bond_type[i][m] <= 0) continue;
+      const tagint jtag = atom->bond_atom[i][m];
+      int j = atom->map(jtag);
+      if (j < 0)
+        error->one(FLERR,
+                   "Bond style rbsn/aniso: grain {} bonded to grain {}, which is not available "
+                   "on this rank; increase the ghost cutoff (comm_modify cutoff; bonds are up "
+                   "to {:.4g} long)",
+                   tag[i], jtag, 1.5 * equilibrium_distance(0));
+      j = domain->closest_image(i, j);
+      int f = -1;
+      for (int k = 0; k < (int) shape.poly.faces.size(); k++)
+        if (shape.poly.faces[k].tag == jtag) {
+          f = k;
+          break;
+        }
+      if (f < 0)
+        error->one(FLERR,
+                   "Bond style rbsn/aniso: grains {} and {} are bonded but share no face "
+                   "(grain {} has no face with neighbour ID {} in the Faces section)",
+                   tag[i], jtag, tag[i], jtag);
+
+      // the face in the lab frame
+      const double *Ri = rotmat[i];
+      std::vector<Vec3> loop;
+      for (int v : shape.poly.faces[f].v) {
+        double p[3];
+        rbsn::matvec(Ri, shape.poly.verts[v].data(), p);
+        loop.emplace_back(x[i][0] + p[0], x[i][1] + p[1], x[i][2] + p[2]);
+      }
+      const FacetProperties fp = polygon_properties(loop);
+      const double h = shape.h[f];
+
+      // canonical orientation: A = smaller ID, n from A to B
+      const bool iA = tag[i] < tag[j];
+      const int a = iA ? i : j, b = iA ? j : i;
+      double n[3], s[3], c[3];
+      for (int k = 0; k < 3; k++) {
+        n[k] = iA ? fp.normal[k] : -fp.normal[k];
+        s[k] = fp.s[k];
+        c[k] = fp.centroid[k];
+      }
+      // flipping n flips t = n x s, hence the sign of Jst
+      const double Jst = iA ? fp.Jst : -fp.Jst;
+      rbsn_make_record(fp.area, c, n, s, fp.Jss, fp.Jtt, Jst, h, x[a], x[b], rotmat[a],
+                       rotmat[b], quat[a], quat[b], rec);
+      for (int k = 0; k < REC_SIZE; k++) fix_bond_history->update_atom_value(i, m, k, rec[k]);
+    }
+  }
+  fix_bond_history->post_neighbor();
+}
+
+void BondRBSNAniso::ensure_records()
+{
+  if (!fix_bond_history->stored_flag) {
+    fix_bond_history->stored_flag = true;
+    store_records();
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::compute(int eflag, int vflag)
+{
+  ensure_records();
+  ev_init(eflag, vflag);
+  update_rotations();
+
+  if (evflag) {
+    if (force->newton_bond) eval<1, 1>();
+    else eval<0, 1>();
+  } else {
+    if (force->newton_bond) eval<1, 0>();
+    else eval<0, 0>();
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the hot loop: no allocation, no virtual calls, no feature branches
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int EVFLAG> void BondRBSNAniso::eval()
+{
+  double **x = atom->x;
+  double **f = atom->f;
+  double **torque = atom->torque;
+  double **quat = atom->quat;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  double **bondstore = fix_bond_history->bondstore;
+
+  double F[3], TA[3], TB[3];
+  for (int n = 0; n < nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) {
+      const int t = a;
+      a = b;
+      b = t;
+    }
+    const double ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a],
+                                   rotmat[b], quat[a], quat[b], F, TA, TB);
+    if (NEWTON || a < nlocal) {
+      f[a][0] += F[0];
+      f[a][1] += F[1];
+      f[a][2] += F[2];
+      torque[a][0] += TA[0];
+      torque[a][1] += TA[1];
+      torque[a][2] += TA[2];
+    }
+    if (NEWTON || b < nlocal) {
+      f[b][0] -= F[0];
+      f[b][1] -= F[1];
+      f[b][2] -= F[2];
+      torque[b][0] += TB[0];
+      torque[b][1] += TB[1];
+      torque[b][2] += TB[2];
+    }
+    if (EVFLAG)
+      ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], x[a][0] - x[b][0],
+                   x[a][1] - x[b][1], x[a][2] - x[b][2]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   diagonal stiffness per grain (lab frame), for the stable time step:
+   K_f = k_s I + (k_n - k_s) n n; rotational: [l]x^T K_f [l]x + K_phi
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr)
+{
+  ensure_records();
+  update_rotations();
+  double **x = atom->x;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = fix_bond_history->bondstore;
+
+  for (int n = 0; n < nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) std::swap(a, b);
+    const double *rec = bondstore[n];
+    const double kn = E[type] * rec[REC_KA], ks = alpha[type] * kn;
+    double nl[3], sl[3], tl[3];
+    rbsn::matvec(rotmat[a], rec + REC_N, nl);
+    rbsn::matvec(rotmat[a], rec + REC_S, sl);
+    rbsn::cross(nl, sl, tl);
+    // rotational spring matrix in the facet frame (n, s, t)
+    const double kphi[3][3] = {{alpha[type] * E[type] * rec[REC_KJ], 0.0, 0.0},
+                               {0.0, E[type] * rec[REC_KTT], -E[type] * rec[REC_KST]},
+                               {0.0, -E[type] * rec[REC_KST], E[type] * rec[REC_KSS]}};
+    const double *fr[3] = {nl, sl, tl};
+    double Kf[3][3], Kp[3][3];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        Kf[p][q] = (p == q ? ks : 0.0) + (kn - ks) * nl[p] * nl[q];
+        double s = 0.0;
+        for (int u = 0; u < 3; u++)
+          for (int w = 0; w < 3; w++) s += fr[u][p] * kphi[u][w] * fr[w][q];
+        Kp[p][q] = s;
+      }
+    for (int side = 0; side < 2; side++) {
+      const int i = side ? b : a;
+      double arm[3];
+      rbsn::matvec(rotmat[i], rec + (side ? REC_ARMB : REC_ARMA), arm);
+      // [l]x
+      const double L[3][3] = {{0, -arm[2], arm[1]}, {arm[2], 0, -arm[0]}, {-arm[1], arm[0], 0}};
+      for (int w = 0; w < 3; w++) {
+        kt[i][w] += Kf[w][w];
+        double s = 0.0;
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) s += L[p][w] * Kf[p][q] * L[q][w];
+        kr[i][w] += s + Kp[w][w];
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::grain_stress_tally(double **S)
+{
+  ensure_records();
+  update_rotations();
+  double **x = atom->x;
+  double **quat = atom->quat;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_bond;
+  double **bondstore = fix_bond_history->bondstore;
+  double F[3], TA[3], TB[3];
+  for (int n = 0; n < nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) std::swap(a, b);
+    const double *rec = bondstore[n];
+    rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a], quat[b], F,
+              TA, TB);
+    // the force acts at the midpoint of the two facet points
+    double armA[3], armB[3], pm[3];
+    rbsn::matvec(rotmat[a], rec + REC_ARMA, armA);
+    rbsn::matvec(rotmat[b], rec + REC_ARMB, armB);
+    for (int k = 0; k < 3; k++) pm[k] = 0.5 * (x[a][k] + armA[k] + x[b][k] + armB[k]);
+    for (int side = 0; side < 2; side++) {
+      const int i = side ? b : a;
+      if (!newton && i >= nlocal) continue;
+      const double sg = side ? -1.0 : 1.0;
+      const double l[3] = {pm[0] - x[i][0], pm[1] - x[i][1], pm[2] - x[i][2]};
+      S[i][0] += sg * F[0] * l[0];
+      S[i][1] += sg * F[1] * l[1];
+      S[i][2] += sg * F[2] * l[2];
+      S[i][3] += sg * 0.5 * (F[0] * l[1] + F[1] * l[0]);
+      S[i][4] += sg * 0.5 * (F[0] * l[2] + F[2] * l[0]);
+      S[i][5] += sg * 0.5 * (F[1] * l[2] + F[2] * l[1]);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondRBSNAniso::write_restart(FILE *fp)
+{
+  fwrite(&E[1], sizeof(double), atom->nbondtypes, fp);
+  fwrite(&alpha[1], sizeof(double), atom->nbondtypes, fp);
+}
+
+void BondRBSNAniso::read_restart(FILE *fp)
+{
+  allocate();
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &E[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);
+    utils::sfread(FLERR, &alpha[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);
+  }
+  MPI_Bcast(&E[1], atom->nbondtypes, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&alpha[1], atom->nbondtypes, MPI_DOUBLE, 0, world);
+  for (int i = 1; i <= atom->nbondtypes; i++) setflag[i] = 1;
+}
+
+void BondRBSNAniso::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->nbondtypes; i++)
+    fmt::print(fp, "{} {:.17g} alpha {:.17g}\n", i, E[i], alpha[i]);
+}
+
+/* ----------------------------------------------------------------------
+   for compute bond/local: energy and the normal force / r of bond i-j
+------------------------------------------------------------------------- */
+
+double BondRBSNAniso::single(int type, double rsq, int i, int j, double &fforce)
+{
+  fforce = 0.0;
+  if (type <= 0) return 0.0;
+  ensure_records();
+  int m = -1;
+  const tagint jtag = atom->tag[j];
+  for (int k = 0; k < atom->num_bond[i]; k++)
+    if (atom->bond_atom[i][k] == jtag) m = k;
+  int owner = i;
+  if (m < 0) {
+    owner = j;
+    for (int k = 0; k < atom->num_bond[j]; k++)
+      if (atom->bond_atom[j][k] == atom->tag[i]) m = k;
+  }
+  if (m < 0 || owner >= atom->nlocal) return 0.0;
+  double rec[REC_SIZE];
+  for (int k = 0; k < REC_SIZE; k++) rec[k] = fix_bond_history->get_atom_value(owner, m, k);
+  int a = i, b = j;
+  if (atom->tag[a] > atom->tag[b]) std::swap(a, b);
+  double Ra[9], Rb[9], F[3], TA[3], TB[3];
+  rbsn::quat_to_mat(atom->quat[a], Ra);
+  rbsn::quat_to_mat(atom->quat[b], Rb);
+  BondState st;
+  const double e = rbsn_bond(rec, E[type], alpha[type], atom->x[a], atom->x[b], Ra, Rb,
+                             atom->quat[a], atom->quat[b], F, TA, TB, &st);
+  const double r = sqrt(rsq);
+  // positive fforce = repulsive; the spring's normal force is positive in tension
+  if (r > 0.0) fforce = -st.Fn / r;
+  return e;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *BondRBSNAniso::extract(const char *str, int &dim)
+{
+  dim = 1;
+  if (strcmp(str, "E") == 0) return (void *) E;
+  if (strcmp(str, "alpha") == 0) return (void *) alpha;
+  return nullptr;
+}
+
+double BondRBSNAniso::memory_usage()
+{
+  double bytes = Bond::memory_usage();
+  bytes += (double) nmax_rot * 9 * sizeof(double);
+  return bytes;
+}

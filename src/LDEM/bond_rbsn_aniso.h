@@ -1,0 +1,73 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   bond_style rbsn/aniso: Rigid-Body-Spring-Network facet bonds between
+   polyhedral grains (atom_style grain).  Per bond: 3 linear and 3
+   rotational springs at the facet centroid with stiffness from the facet
+   area, its second moments, E_R and the nucleus distance h.  The kernel is
+   in ldem_rbsn.h; the per-bond reference record is kept by LAMMPS'
+   FixBondHistory, so it migrates with the grains and survives restarts.
+   Doc: doc/bond_rbsn_aniso.rst
+------------------------------------------------------------------------- */
+
+#ifdef BOND_CLASS
+// clang-format off
+BondStyle(rbsn/aniso,BondRBSNAniso);
+// clang-format on
+#else
+
+#ifndef LMP_BOND_RBSN_ANISO_H
+#define LMP_BOND_RBSN_ANISO_H
+
+#include "bond.h"
+
+namespace LAMMPS_NS {
+
+class BondRBSNAniso : public Bond {
+ public:
+  BondRBSNAniso(class LAMMPS *);
+  ~BondRBSNAniso() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double equilibrium_distance(int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data(FILE *) override;
+  double single(int, double, int, int, double &) override;
+  void *extract(const char *, int &) override;
+  double memory_usage() override;
+
+  // per-type parameters
+  double *E;        // E_R, the lattice modulus
+  double *alpha;    // shear / normal stiffness ratio
+
+  // diagonal translational (kt) and rotational (kr, lab frame) stiffness
+  // per atom, for the time-step estimate; arrays of length nall x 3
+  void stiffness_diagonal(double **kt, double **kr);
+  // Love-Weber sums: S[i] += sym(F_c (x) (x_c - x_i)) over the bonds of every
+  // local and ghost grain (xx yy zz xy xz yz); the caller reverse-communicates
+  void grain_stress_tally(double **S);
+  // reference records are stored on the first force evaluation
+  void ensure_records();
+  class FixBondHistory *history() const { return fix_bond_history; }
+
+ protected:
+  class FixBondHistory *fix_bond_history;
+  char *id_fix_dummy, *id_fix_history;
+  double r0_max_estimate;
+
+  int nmax_rot;
+  double **rotmat;    // rotation matrices of local + ghost grains, row-major
+
+  void allocate();
+  void store_records();
+  void update_rotations();
+  template <int NEWTON, int EVFLAG> void eval();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,217 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   RBSN facet-bond kernel (Bolander & Saito type): three linear and three
+   rotational springs at the facet centroid, joined to both grain centres by
+   rigid arms.  Header-only and free of LAMMPS so that the bond style's loop
+   inlines it and the unit tests call it directly.
+
+   Bond record (one per bond, in the frame of its grains; A is the grain with
+   the smaller atom ID, B the other one):
+     kA  = A/h         axial factor          (k_n = E A/h, k_s = alpha E A/h)
+     kJ  = J/h         torsion factor        (k_tor = alpha E J/h)
+     kss, ktt, kst     = Jss/h, Jtt/h, Jst/h (bending: (E/h)[[Jtt,-Jst],[-Jst,Jss]])
+     n, s              facet normal (A -> B) and in-plane axis, A's body frame
+     armA, armB        facet centroid relative to each centre, own body frame
+     q0                relative orientation q_A^* q_B at the reference state
+     area              facet area (strength criteria)
+   Kinematics are exact for large rigid rotations: the arms and the facet
+   frame turn with the grains, and the relative rotation is measured from the
+   reference relative orientation.
+------------------------------------------------------------------------- */
+
+#ifndef LDEM_RBSN_H
+#define LDEM_RBSN_H
+
+#include <cmath>
+
+namespace LDEM {
+
+enum RecordIndex {
+  REC_KA = 0,
+  REC_KJ = 1,
+  REC_KSS = 2,
+  REC_KTT = 3,
+  REC_KST = 4,
+  REC_N = 5,
+  REC_S = 8,
+  REC_ARMA = 11,
+  REC_ARMB = 14,
+  REC_Q0 = 17,
+  REC_AREA = 21,
+  REC_SIZE = 22
+};
+
+namespace rbsn {
+
+  inline void matvec(const double *R, const double *v, double *out)
+  {
+    out[0] = R[0] * v[0] + R[1] * v[1] + R[2] * v[2];
+    out[1] = R[3] * v[0] + R[4] * v[1] + R[5] * v[2];
+    out[2] = R[6] * v[0] + R[7] * v[1] + R[8] * v[2];
+  }
+
+  inline void cross(const double *a, const double *b, double *c)
+  {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+  }
+
+  inline double dot(const double *a, const double *b)
+  {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
+
+  // rotation matrix (row-major) of a unit quaternion (w, x, y, z)
+  inline void quat_to_mat(const double *q, double *R)
+  {
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    R[0] = w * w + x * x - y * y - z * z;
+    R[1] = 2.0 * (x * y - w * z);
+    R[2] = 2.0 * (x * z + w * y);
+    R[3] = 2.0 * (x * y + w * z);
+    R[4] = w * w - x * x + y * y - z * z;
+    R[5] = 2.0 * (y * z - w * x);
+    R[6] = 2.0 * (x * z - w * y);
+    R[7] = 2.0 * (y * z + w * x);
+    R[8] = w * w - x * x - y * y + z * z;
+  }
+
+  // c = a * b (Hamilton product)
+  inline void quat_mul(const double *a, const double *b, double *c)
+  {
+    c[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    c[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    c[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    c[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+  }
+
+  // c = a^* * b
+  inline void quat_conj_mul(const double *a, const double *b, double *c)
+  {
+    const double ac[4] = {a[0], -a[1], -a[2], -a[3]};
+    quat_mul(ac, b, c);
+  }
+
+  // rotation vector (axis * angle) of a unit quaternion, angle in [0, pi]
+  inline void quat_to_rotvec(const double *q, double *th)
+  {
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    if (w < 0.0) {
+      w = -w;
+      x = -x;
+      y = -y;
+      z = -z;
+    }
+    const double sn = std::sqrt(x * x + y * y + z * z);
+    // 2 atan2(sn, w) / sn, with its series for small angles
+    const double f = sn < 1e-6 ? 2.0 / w * (1.0 - sn * sn / (3.0 * w * w)) : 2.0 * std::atan2(sn, w) / sn;
+    th[0] = f * x;
+    th[1] = f * y;
+    th[2] = f * z;
+  }
+
+}    // namespace rbsn
+
+/* Bond record from the facet in the lab frame at the reference state.
+   n: unit normal from A to B; s: unit in-plane axis; J**: second moments
+   about the centroid c in (s, t = n x s); h: nucleus distance. */
+inline void rbsn_make_record(double area, const double *c, const double *n, const double *s,
+                             double Jss, double Jtt, double Jst, double h, const double *xA,
+                             const double *xB, const double *RA, const double *RB,
+                             const double *qA, const double *qB, double *rec)
+{
+  using namespace rbsn;
+  rec[REC_KA] = area / h;
+  rec[REC_KJ] = (Jss + Jtt) / h;
+  rec[REC_KSS] = Jss / h;
+  rec[REC_KTT] = Jtt / h;
+  rec[REC_KST] = Jst / h;
+  double la[3], lb[3];
+  for (int k = 0; k < 3; k++) {
+    la[k] = c[k] - xA[k];
+    lb[k] = c[k] - xB[k];
+  }
+  // R^T v: R is row-major, so use its columns
+  for (int k = 0; k < 3; k++) {
+    rec[REC_N + k] = RA[k] * n[0] + RA[3 + k] * n[1] + RA[6 + k] * n[2];
+    rec[REC_S + k] = RA[k] * s[0] + RA[3 + k] * s[1] + RA[6 + k] * s[2];
+    rec[REC_ARMA + k] = RA[k] * la[0] + RA[3 + k] * la[1] + RA[6 + k] * la[2];
+    rec[REC_ARMB + k] = RB[k] * lb[0] + RB[3 + k] * lb[1] + RB[6 + k] * lb[2];
+  }
+  quat_conj_mul(qA, qB, rec + REC_Q0);
+  rec[REC_AREA] = area;
+}
+
+/* Spring state of one bond: what the fracture criteria and the output need. */
+struct BondState {
+  double dn, ds, dt;       // displacement jump at the facet, facet frame
+  double thn, ths, tht;    // relative rotation, facet frame
+  double Fn, Fs, Ft;       // spring force on A, facet frame (tension positive)
+  double Mn, Ms, Mt;       // spring moment on A, facet frame
+};
+
+/* Forces and torques of one RBSN bond.
+   xA, xB: centres; RA, RB: rotation matrices (body -> lab, row-major);
+   qA, qB: the quaternions; E: E_R; alpha: shear/torsion ratio.
+   Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy. */
+inline double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
+                        const double *xB, const double *RA, const double *RB, const double *qA,
+                        const double *qB, double *F, double *TA, double *TB,
+                        BondState *state = nullptr)
+{
+  using namespace rbsn;
+  double armA[3], armB[3], nl[3], sl[3], tl[3];
+  matvec(RA, rec + REC_ARMA, armA);
+  matvec(RB, rec + REC_ARMB, armB);
+  matvec(RA, rec + REC_N, nl);
+  matvec(RA, rec + REC_S, sl);
+  cross(nl, sl, tl);
+
+  // displacement jump of the two material points at the facet centroid
+  double d[3];
+  for (int k = 0; k < 3; k++) d[k] = (xB[k] + armB[k]) - (xA[k] + armA[k]);
+  const double dn = dot(d, nl), ds = dot(d, sl), dt = dot(d, tl);
+
+  const double kn = E * rec[REC_KA], ks = alpha * kn;
+  const double Fn = kn * dn, Fs = ks * ds, Ft = ks * dt;
+  for (int k = 0; k < 3; k++) F[k] = Fn * nl[k] + Fs * sl[k] + Ft * tl[k];
+
+  // relative rotation of B with respect to A, in A's body frame
+  double qr[4], qd[4], th[3];
+  quat_conj_mul(qA, qB, qr);
+  const double q0c[4] = {rec[REC_Q0], -rec[REC_Q0 + 1], -rec[REC_Q0 + 2], -rec[REC_Q0 + 3]};
+  quat_mul(qr, q0c, qd);
+  quat_to_rotvec(qd, th);
+  const double *nb = rec + REC_N, *sb = rec + REC_S;
+  double tb[3];
+  cross(nb, sb, tb);
+  const double thn = dot(th, nb), ths = dot(th, sb), tht = dot(th, tb);
+  const double Mn = alpha * E * rec[REC_KJ] * thn;
+  const double Ms = E * (rec[REC_KTT] * ths - rec[REC_KST] * tht);
+  const double Mt = E * (-rec[REC_KST] * ths + rec[REC_KSS] * tht);
+
+  // lab-frame moment on A; forces act at the midpoint of the two facet points
+  // so that the pair conserves angular momentum exactly
+  double M[3], lA[3], lB[3], c[3];
+  for (int k = 0; k < 3; k++) {
+    M[k] = Mn * nl[k] + Ms * sl[k] + Mt * tl[k];
+    const double pm = 0.5 * (xA[k] + armA[k] + xB[k] + armB[k]);
+    lA[k] = pm - xA[k];
+    lB[k] = pm - xB[k];
+  }
+  cross(lA, F, c);
+  for (int k = 0; k < 3; k++) TA[k] = c[k] + M[k];
+  cross(lB, F, c);
+  for (int k = 0; k < 3; k++) TB[k] = -c[k] - M[k];
+
+  if (state) {
+    *state = {dn, ds, dt, thn, ths, tht, Fn, Fs, Ft, Mn, Ms, Mt};
+  }
+  return 0.5 * (Fn * dn + Fs * ds + Ft * dt + Mn * thn + Ms * ths + Mt * tht);
+}
+
+}    // namespace LDEM
+
+#endif

@@ -1,0 +1,191 @@
+// RBSN facet-bond kernel (src/LDEM/ldem_rbsn.h): one bond, each of the six spring modes
+// prescribed alone, against the analytic forces and moments; rigid motions give nothing.
+#include "ldem_rbsn.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace LDEM;
+
+namespace {
+
+struct Pair {
+  // grain A at the origin, grain B at (h, 0, 0); facet: rectangle at x = h/2,
+  // extent a along y, b along z; E_R, alpha
+  double h = 0.012, a = 0.006, b = 0.004, E = 60e9, alpha = 1.0;
+  double rec[REC_SIZE];
+  double Jyy() const { return a * a * a * b / 12.0; }    // int y^2 dA
+  double Jzz() const { return a * b * b * b / 12.0; }    // int z^2 dA
+  double area() const { return a * b; }
+
+  // facet frame s at angle phi from y in the facet plane (phi != 0 gives Jst != 0)
+  explicit Pair(double phi = 0.0, double alpha_ = 1.0) : alpha(alpha_)
+  {
+    const double c = std::cos(phi), sn = std::sin(phi);
+    const double s[3] = {0.0, c, sn};
+    const double Jss = c * c * Jyy() + sn * sn * Jzz();
+    const double Jtt = sn * sn * Jyy() + c * c * Jzz();
+    const double Jst = c * sn * (Jzz() - Jyy());
+    const double cen[3] = {h / 2, 0, 0}, n[3] = {1, 0, 0};
+    const double xA[3] = {0, 0, 0}, xB[3] = {h, 0, 0};
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, q[4] = {1, 0, 0, 0};
+    rbsn_make_record(area(), cen, n, s, Jss, Jtt, Jst, h, xA, xB, I, I, q, q, rec);
+  }
+
+  // B moved: rotated by rotvec th about the point p, then translated by u
+  void eval(const Eigen::Vector3d &u, const Eigen::Vector3d &th, const Eigen::Vector3d &p,
+            Eigen::Vector3d &F, Eigen::Vector3d &TA, Eigen::Vector3d &TB,
+            const Eigen::Matrix3d &Rall = Eigen::Matrix3d::Identity()) const
+  {
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    if (th.norm() > 0) R = Eigen::AngleAxisd(th.norm(), th.normalized()).toRotationMatrix();
+    const Eigen::Vector3d xB0(h, 0, 0);
+    Eigen::Vector3d xB = p + R * (xB0 - p) + u;
+    // apply an overall rigid rotation of the pair
+    Eigen::Vector3d xA = Eigen::Vector3d::Zero();
+    xA = Rall * xA;
+    xB = Rall * xB;
+    const Eigen::Matrix3d RA = Rall, RB = Rall * R;
+    Eigen::Quaterniond qa(RA), qb(RB);
+    double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
+    double rA[9], rB[9];
+    rbsn::quat_to_mat(qA, rA);
+    rbsn::quat_to_mat(qB, rB);
+    double f[3], ta[3], tb[3];
+    rbsn_bond(rec, E, alpha, xA.data(), xB.data(), rA, rB, qA, qB, f, ta, tb);
+    F = Eigen::Vector3d(f);
+    TA = Eigen::Vector3d(ta);
+    TB = Eigen::Vector3d(tb);
+  }
+};
+
+const Eigen::Vector3d ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1), zero(0, 0, 0);
+
+void expect_vec(const Eigen::Vector3d &got, const Eigen::Vector3d &want, double scale,
+                double tol, const char *what)
+{
+  for (int k = 0; k < 3; k++)
+    EXPECT_NEAR(got[k], want[k], tol * scale) << what << " component " << k;
+}
+
+}    // namespace
+
+TEST(RBSNKernel, NormalSpring)
+{
+  Pair P;
+  const double d = 1e-7;
+  Eigen::Vector3d F, TA, TB;
+  P.eval(d * ex, zero, zero, F, TA, TB);
+  const double kn = P.E * P.area() / P.h;
+  expect_vec(F, kn * d * ex, kn * d, 1e-9, "F");    // tension pulls A towards B (1e-9: d/h = 1e-5 cancellation)
+  expect_vec(TA, zero, kn * d * P.h, 1e-12, "TA");
+  expect_vec(TB, zero, kn * d * P.h, 1e-12, "TB");
+}
+
+TEST(RBSNKernel, ShearSprings)
+{
+  for (double alpha : {1.0, 0.4}) {
+    Pair P(0.0, alpha);
+    const double d = 1e-7, ks = alpha * P.E * P.area() / P.h;
+    for (const Eigen::Vector3d &dir : {ey, ez}) {
+      Eigen::Vector3d F, TA, TB;
+      P.eval(d * dir, zero, zero, F, TA, TB);
+      expect_vec(F, ks * d * dir, ks * d, 1e-9, "F");
+      // force at the facet (midpoint of the two facet points): lever h/2 on each grain
+      const Eigen::Vector3d lA = Eigen::Vector3d(P.h / 2, 0, 0) + 0.5 * d * dir;
+      expect_vec(TA, lA.cross(F), ks * d * P.h, 1e-12, "TA");
+      // angular momentum balance of the pair: TA + TB + xB x (-F) = 0
+      const Eigen::Vector3d xB = Eigen::Vector3d(P.h, 0, 0) + d * dir;
+      expect_vec(TA + TB + xB.cross(-F), zero, ks * d * P.h, 1e-12, "balance");
+    }
+  }
+}
+
+TEST(RBSNKernel, TorsionSpring)
+{
+  for (double alpha : {1.0, 0.3}) {
+    Pair P(0.0, alpha);
+    const double th = 1e-6;
+    const Eigen::Vector3d c(P.h / 2, 0, 0);
+    Eigen::Vector3d F, TA, TB;
+    P.eval(zero, th * ex, c, F, TA, TB);
+    const double kt = alpha * P.E * (P.Jyy() + P.Jzz()) / P.h;
+    expect_vec(F, zero, kt * th / P.h, 1e-9, "F");
+    expect_vec(TA, kt * th * ex, kt * th, 1e-9, "TA");
+    expect_vec(TB, -kt * th * ex, kt * th, 1e-9, "TB");
+  }
+}
+
+TEST(RBSNKernel, BendingSprings)
+{
+  // rotation about an in-plane axis through the facet centroid: no displacement there
+  const double th = 1e-6;
+  const Eigen::Vector3d c(0.006, 0, 0);
+  for (double phi : {0.0, 0.5236, 1.1}) {    // skew facet frames test the sign of Jst
+    Pair P(phi);
+    Eigen::Vector3d F, TA, TB;
+    // about y: resisted by int z^2 dA; about z: by int y^2 dA
+    P.eval(zero, th * ey, c, F, TA, TB);
+    const double My = P.E * P.Jzz() / P.h * th;
+    expect_vec(TA, My * ey, My, 1e-9, "TA(y)");
+    expect_vec(TB, -My * ey, My, 1e-9, "TB(y)");
+    expect_vec(F, zero, My / P.h, 1e-8, "F(y)");
+    P.eval(zero, th * ez, c, F, TA, TB);
+    const double Mz = P.E * P.Jyy() / P.h * th;
+    expect_vec(TA, Mz * ez, Mz, 1e-9, "TA(z)");
+    expect_vec(F, zero, Mz / P.h, 1e-8, "F(z)");
+    // a skew axis: moment = (E/h) J . theta with the full second-moment tensor
+    const Eigen::Vector3d ax = (ey + 2.0 * ez).normalized();
+    P.eval(zero, th * ax, c, F, TA, TB);
+    const Eigen::Vector3d M = P.E / P.h * th * Eigen::Vector3d(0, P.Jzz() * ax[1], P.Jyy() * ax[2]);
+    expect_vec(TA, M, M.norm(), 1e-9, "TA(skew)");
+  }
+}
+
+TEST(RBSNKernel, RigidMotionsGiveNoForce)
+{
+  Pair P(0.3);
+  std::mt19937 gen(42);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const double kn = P.E * P.area() / P.h, fref = kn * 1e-4 * P.h;    // force of a 1e-4 strain
+  for (int trial = 0; trial < 50; trial++) {
+    Eigen::Vector3d axis(U(gen), U(gen), U(gen));
+    const double angle = M_PI * U(gen) * 2.0;    // up to a full turn
+    const Eigen::Matrix3d Rall = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+    Eigen::Vector3d F, TA, TB;
+    P.eval(zero, zero, zero, F, TA, TB, Rall);
+    EXPECT_LT(F.norm(), 1e-9 * fref);
+    EXPECT_LT(TA.norm(), 1e-9 * fref * P.h);
+    EXPECT_LT(TB.norm(), 1e-9 * fref * P.h);
+  }
+}
+
+TEST(RBSNKernel, ModesAreFrameInvariant)
+{
+  // the same relative motion seen after a large rigid rotation gives the rotated forces
+  Pair P(0.4, 0.7);
+  const Eigen::Vector3d u(2e-7, -1e-7, 3e-7), th(1e-6, -2e-6, 0.5e-6);
+  Eigen::Vector3d F0, TA0, TB0, F1, TA1, TB1;
+  P.eval(u, th, Eigen::Vector3d(0.006, 0, 0), F0, TA0, TB0);
+  const Eigen::Matrix3d Rall =
+      Eigen::AngleAxisd(2.0, Eigen::Vector3d(1, 2, -0.5).normalized()).toRotationMatrix();
+  P.eval(u, th, Eigen::Vector3d(0.006, 0, 0), F1, TA1, TB1, Rall);
+  expect_vec(F1, Rall * F0, F0.norm(), 1e-9, "F");
+  expect_vec(TA1, Rall * TA0, TA0.norm(), 1e-9, "TA");
+  expect_vec(TB1, Rall * TB0, TB0.norm(), 1e-9, "TB");
+}
+
+TEST(RBSNKernel, EnergyIsHalfWork)
+{
+  Pair P(0.2, 0.8);
+  const Eigen::Vector3d u(2e-7, -1e-7, 3e-7);
+  const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, q[4] = {1, 0, 0, 0};
+  const double xA[3] = {0, 0, 0}, xB[3] = {P.h + u[0], u[1], u[2]};
+  double f[3], ta[3], tb[3];
+  const double e = rbsn_bond(P.rec, P.E, P.alpha, xA, xB, I, I, q, q, f, ta, tb);
+  // F = K u on A; energy = u.K.u / 2 = u.F / 2
+  EXPECT_NEAR(e, 0.5 * (u[0] * f[0] + u[1] * f[1] + u[2] * f[2]), 1e-12 * std::fabs(e));
+}
