@@ -29,9 +29,10 @@ using namespace LDEM;
 
 BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     Bond(_lmp), E(nullptr), alpha(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr),
-    id_fix_history(nullptr), r0_max_estimate(0.0), nmax_rot(0), rotmat(nullptr)
+    id_fix_history(nullptr), r0_max_estimate(0.0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr)
 {
   writedata = 1;
+  comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
   partial_flag = 0;
   // placeholder so that the history fix takes this position in the fix list
   id_fix_dummy = utils::strdup("RBSN_DUMMY_HISTORY");
@@ -51,6 +52,7 @@ BondRBSNAniso::~BondRBSNAniso()
   delete[] id_fix_dummy;
   delete[] id_fix_history;
   memory->destroy(rotmat);
+  memory->destroy(commbuf);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(E);
@@ -168,73 +170,128 @@ void BondRBSNAniso::update_rotations()
 }
 
 /* ----------------------------------------------------------------------
-   reference record of every bond slot of every local grain, from the
-   grain's own face towards the partner (the shared facet)
+   reference record of every bond.  Each grain first computes the records of
+   its own bond slots from its own face towards the partner; then the record
+   made by the grain with the smaller ID (A) is copied over the one made by B,
+   so that both copies of a bond (newton bond off, or a bond across ranks) are
+   bitwise identical: the two faces of a shared facet agree only to the
+   pre-processor's clipping tolerance, which would otherwise show up in the
+   forces of small deformations.  One slot per round is forward-communicated.
 ------------------------------------------------------------------------- */
+
+void BondRBSNAniso::record_from_face(int i, int m, double *rec)
+{
+  auto avec = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
+  double **x = atom->x;
+  double **quat = atom->quat;
+  tagint *tag = atom->tag;
+  const auto &shape = avec->shape[i];
+  const tagint jtag = atom->bond_atom[i][m];
+  int j = atom->map(jtag);
+  if (j < 0)
+    error->one(FLERR,
+               "Bond style rbsn/aniso: grain {} bonded to grain {}, which is not available "
+               "on this rank; increase the ghost cutoff (comm_modify cutoff; bonds are up "
+               "to {:.4g} long)",
+               tag[i], jtag, 1.5 * equilibrium_distance(0));
+  j = domain->closest_image(i, j);
+  int f = -1;
+  for (int k = 0; k < (int) shape.poly.faces.size(); k++)
+    if (shape.poly.faces[k].tag == jtag) {
+      f = k;
+      break;
+    }
+  if (f < 0)
+    error->one(FLERR,
+               "Bond style rbsn/aniso: grains {} and {} are bonded but share no face "
+               "(grain {} has no face with neighbour ID {} in the Faces section)",
+               tag[i], jtag, tag[i], jtag);
+
+  // the face in the lab frame
+  const double *Ri = rotmat[i];
+  std::vector<Vec3> loop;
+  for (int v : shape.poly.faces[f].v) {
+    double p[3];
+    rbsn::matvec(Ri, shape.poly.verts[v].data(), p);
+    loop.emplace_back(x[i][0] + p[0], x[i][1] + p[1], x[i][2] + p[2]);
+  }
+  const FacetProperties fp = polygon_properties(loop);
+
+  // canonical orientation: A = smaller ID, n from A to B
+  const bool iA = tag[i] < tag[j];
+  const int a = iA ? i : j, b = iA ? j : i;
+  double n[3], s[3], c[3];
+  for (int k = 0; k < 3; k++) {
+    n[k] = iA ? fp.normal[k] : -fp.normal[k];
+    s[k] = fp.s[k];
+    c[k] = fp.centroid[k];
+  }
+  // flipping n flips t = n x s, hence the sign of Jst
+  const double Jst = iA ? fp.Jst : -fp.Jst;
+  rbsn_make_record(fp.area, c, n, s, fp.Jss, fp.Jtt, Jst, shape.h[f], x[a], x[b], rotmat[a],
+                   rotmat[b], quat[a], quat[b], rec);
+}
 
 void BondRBSNAniso::store_records()
 {
-  auto avec = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
   update_rotations();
-  double **x = atom->x;
-  double **quat = atom->quat;
   tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   double rec[REC_SIZE];
 
-  for (int i = 0; i < nlocal; i++) {
-    const auto &shape = avec->shape[i];
+  for (int i = 0; i < nlocal; i++)
     for (int m = 0; m < atom->num_bond[i]; m++) {
       if (atom->bond_type[i][m] <= 0) continue;
-      const tagint jtag = atom->bond_atom[i][m];
-      int j = atom->map(jtag);
-      if (j < 0)
-        error->one(FLERR,
-                   "Bond style rbsn/aniso: grain {} bonded to grain {}, which is not available "
-                   "on this rank; increase the ghost cutoff (comm_modify cutoff; bonds are up "
-                   "to {:.4g} long)",
-                   tag[i], jtag, 1.5 * equilibrium_distance(0));
-      j = domain->closest_image(i, j);
-      int f = -1;
-      for (int k = 0; k < (int) shape.poly.faces.size(); k++)
-        if (shape.poly.faces[k].tag == jtag) {
-          f = k;
-          break;
-        }
-      if (f < 0)
-        error->one(FLERR,
-                   "Bond style rbsn/aniso: grains {} and {} are bonded but share no face "
-                   "(grain {} has no face with neighbour ID {} in the Faces section)",
-                   tag[i], jtag, tag[i], jtag);
-
-      // the face in the lab frame
-      const double *Ri = rotmat[i];
-      std::vector<Vec3> loop;
-      for (int v : shape.poly.faces[f].v) {
-        double p[3];
-        rbsn::matvec(Ri, shape.poly.verts[v].data(), p);
-        loop.emplace_back(x[i][0] + p[0], x[i][1] + p[1], x[i][2] + p[2]);
-      }
-      const FacetProperties fp = polygon_properties(loop);
-      const double h = shape.h[f];
-
-      // canonical orientation: A = smaller ID, n from A to B
-      const bool iA = tag[i] < tag[j];
-      const int a = iA ? i : j, b = iA ? j : i;
-      double n[3], s[3], c[3];
-      for (int k = 0; k < 3; k++) {
-        n[k] = iA ? fp.normal[k] : -fp.normal[k];
-        s[k] = fp.s[k];
-        c[k] = fp.centroid[k];
-      }
-      // flipping n flips t = n x s, hence the sign of Jst
-      const double Jst = iA ? fp.Jst : -fp.Jst;
-      rbsn_make_record(fp.area, c, n, s, fp.Jss, fp.Jtt, Jst, h, x[a], x[b], rotmat[a],
-                       rotmat[b], quat[a], quat[b], rec);
+      record_from_face(i, m, rec);
       for (int k = 0; k < REC_SIZE; k++) fix_bond_history->update_atom_value(i, m, k, rec[k]);
     }
+
+  // A's record replaces B's, one bond slot per round
+  const int nall = nlocal + atom->nghost;
+  memory->destroy(commbuf);
+  memory->create(commbuf, MAX(atom->nmax, 1), REC_SIZE + 1, "bond:commbuf");
+  for (int m = 0; m < atom->bond_per_atom; m++) {
+    for (int i = 0; i < nlocal; i++) {
+      commbuf[i][0] = 0.0;
+      if (m < atom->num_bond[i] && atom->bond_type[i][m] > 0 && tag[i] < atom->bond_atom[i][m]) {
+        commbuf[i][0] = ubuf(atom->bond_atom[i][m]).d;
+        for (int k = 0; k < REC_SIZE; k++)
+          commbuf[i][1 + k] = fix_bond_history->get_atom_value(i, m, k);
+      }
+    }
+    comm->forward_comm(this);
+    for (int j = 0; j < nall; j++) {
+      const tagint btag = (tagint) ubuf(commbuf[j][0]).i;
+      if (btag <= 0) continue;
+      const int b = atom->map(btag);
+      if (b < 0 || b >= nlocal) continue;
+      for (int mb = 0; mb < atom->num_bond[b]; mb++)
+        if (atom->bond_atom[b][mb] == tag[j])
+          for (int k = 0; k < REC_SIZE; k++)
+            fix_bond_history->update_atom_value(b, mb, k, commbuf[j][1 + k]);
+    }
   }
+  memory->destroy(commbuf);
+  commbuf = nullptr;
   fix_bond_history->post_neighbor();
+}
+
+int BondRBSNAniso::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
+                                     int * /*pbc*/)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const int j = list[i];
+    for (int k = 0; k <= REC_SIZE; k++) buf[m++] = commbuf[j][k];
+  }
+  return m;
+}
+
+void BondRBSNAniso::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k <= REC_SIZE; k++) commbuf[i][k] = buf[m++];
 }
 
 void BondRBSNAniso::ensure_records()

@@ -37,6 +37,8 @@ class BondRBSNAniso : public Bond {
   void write_data(FILE *) override;
   double single(int, double, int, int, double &) override;
   void *extract(const char *, int &) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
   double memory_usage() override;
 
   // per-type parameters
@@ -60,9 +62,11 @@ class BondRBSNAniso : public Bond {
 
   int nmax_rot;
   double **rotmat;    // rotation matrices of local + ghost grains, row-major
+  double **commbuf;   // one bond record per grain, while the records are stored
 
   void allocate();
   void store_records();
+  void record_from_face(int, int, double *);
   void update_rotations();
   template <int NEWTON, int EVFLAG> void eval();
 };

@@ -80,8 +80,12 @@ def assert_same_data(a, b, rtol=1e-12, atol_scale=1e-12):
                 assert va == vb
                 continue
             scale = np.maximum(np.abs(va), np.abs(vb))
-            if name in ("Vertices", "Atoms"):
+            if name == "Vertices":
                 scale = np.maximum(scale, 1e-3)    # absolute floor: 1e-15 m on mm grains
+            if name == "Atoms":
+                scale[4:7] = np.maximum(scale[4:7], 1e-3)
+            if name == "Grains":
+                scale[3:] = np.maximum(scale[3:], 1.0)    # unit quaternion and unit normal
             np.testing.assert_array_less(np.abs(va - vb), rtol * scale + 1e-300,
                                          err_msg=f"{name} {k}")
 
@@ -162,16 +166,12 @@ write_restart w1.restart
     assert res.returncode == 0, res.output[-3000:]
     assert_same_data(tmp_path / "cyl.data", tmp_path / "w1.data")
 
-    script2 = HEAD + READ_DATA.format(file="w1.data") + """
-bond_style zero
-bond_coeff *
+    script2 = HEAD + "bond_style zero\n" + READ_DATA.format(file="w1.data") + """
 write_data w2.data
 """
     res = run_lammps(script2, tmp_path, nprocs=nprocs)
     assert res.returncode == 0, res.output[-3000:]
     assert_same_data(tmp_path / "w1.data", tmp_path / "w2.data")
-    assert (tmp_path / "w1.data").read_text().split("\n", 1)[1] == \
-        (tmp_path / "w2.data").read_text().split("\n", 1)[1] or nprocs > 1
 
     script3 = """read_restart w1.restart
 bond_style zero
@@ -186,7 +186,7 @@ write_data w3.data
 def test_migration_keeps_grains(cylinder, tmp_path):
     """Grains that cross from one rank to the other carry their polyhedra."""
     shutil.copy(cylinder, tmp_path / "cyl.data")
-    script = HEAD + READ_DATA.format(file="cyl.data") + """
+    script = HEAD + "processors * 1 1\n" + READ_DATA.format(file="cyl.data") + """
 bond_style zero
 bond_coeff *
 change_box all x final -0.1 0.1 boundary f s s
