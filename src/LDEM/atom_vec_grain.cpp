@@ -39,8 +39,9 @@ AtomVecGrain::AtomVecGrain(LAMMPS *_lmp) : AtomVec(_lmp)
   register_field("grain_volume", &volume, Atom::DOUBLE, 0);
   register_field("grain_axis", &axis, Atom::DOUBLE, 3);
 
-  // quat and omega go to ghosts every step: bonds across ranks need the
-  // orientation of both grains, granular pair styles need omega
+  // quat goes to ghosts every step (bonds across ranks need the orientation
+  // of both grains); omega and angmom too with comm_modify vel yes, which
+  // LAMMPS' granular pair styles require
   fields_grow = {"num_bond", "bond_type", "bond_atom", "nspecial", "special", "radius",
                  "rmass", "omega", "torque", "angmom", "quat", "grain_inertia", "grain_volume",
                  "grain_axis"};

@@ -72,7 +72,7 @@ class AtomVecGrain : virtual public AtomVec {
 
   // omega = R diag(1/I) R^T angmom for local atom i
   void omega_from_angmom(int i);
-  // lab-frame cleavage normal of local or ghost atom i
+  // lab-frame cleavage normal of local atom i (grain_axis is not sent to ghosts)
   void axis_lab(int i, double a[3]) const;
   // the largest encoded Shape on any rank (sets the exchange buffer size)
   int max_shape_size();

@@ -191,9 +191,9 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
   if (j < 0)
     error->one(FLERR,
                "Bond style rbsn/aniso: grain {} bonded to grain {}, which is not available "
-               "on this rank; increase the ghost cutoff (comm_modify cutoff; bonds are up "
-               "to {:.4g} long)",
-               tag[i], jtag, 1.5 * equilibrium_distance(0));
+               "on this rank; increase the ghost cutoff with comm_modify cutoff to at least "
+               "the longest bond (centre to centre; estimated {:.4g})",
+               tag[i], jtag, r0_max_estimate);
   j = domain->closest_image(i, j);
   int f = -1;
   for (int k = 0; k < (int) shape.poly.faces.size(); k++)
@@ -216,6 +216,11 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
     loop.emplace_back(x[i][0] + p[0], x[i][1] + p[1], x[i][2] + p[2]);
   }
   const FacetProperties fp = polygon_properties(loop);
+  // this grain's Voronoi nucleus (body frame -> lab)
+  const Vec3 nb = nucleus_from_faces(shape.poly, shape.h);
+  double nuc[3];
+  rbsn::matvec(Ri, nb.data(), nuc);
+  for (int k = 0; k < 3; k++) nuc[k] += x[i][k];
 
   // canonical orientation: A = smaller ID, n from A to B
   const bool iA = tag[i] < tag[j];
@@ -228,8 +233,11 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
   }
   // flipping n flips t = n x s, hence the sign of Jst
   const double Jst = iA ? fp.Jst : -fp.Jst;
+  // nucleus of A: this grain's, or across the facet from it
+  double nucA[3];
+  for (int k = 0; k < 3; k++) nucA[k] = iA ? nuc[k] : nuc[k] - shape.h[f] * n[k];
   rbsn_make_record(fp.area, c, n, s, fp.Jss, fp.Jtt, Jst, shape.h[f], x[a], x[b], rotmat[a],
-                   rotmat[b], quat[a], quat[b], rec);
+                   rotmat[b], quat[a], quat[b], rec, nucA);
 }
 
 void BondRBSNAniso::store_records()

@@ -54,6 +54,8 @@ class BondRBSNAniso : public Bond {
   // reference records are stored on the first force evaluation
   void ensure_records();
   class FixBondHistory *history() const { return fix_bond_history; }
+  // rotation matrices (row-major, body -> lab) of local and ghost grains, this step
+  double **rotations() const { return rotmat; }
 
  protected:
   class FixBondHistory *fix_bond_history;

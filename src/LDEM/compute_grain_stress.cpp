@@ -10,6 +10,8 @@
 #include "bond_rbsn_aniso.h"
 #include "comm.h"
 #include "error.h"
+#include "fix_fictitious_stress.h"
+#include "modify.h"
 #include "force.h"
 #include "memory.h"
 #include "update.h"
@@ -22,7 +24,8 @@ using namespace LAMMPS_NS;
 enum { NCOL = 9 };
 
 ComputeGrainStress::ComputeGrainStress(LAMMPS *_lmp, int narg, char **arg) :
-    Compute(_lmp, narg, arg), nmax(0), S(nullptr), out(nullptr), bond(nullptr), avec(nullptr)
+    Compute(_lmp, narg, arg), nmax(0), S(nullptr), out(nullptr), bond(nullptr), avec(nullptr),
+    fictitious(nullptr)
 {
   if (narg != 3) error->all(FLERR, "Illegal compute grain-stress command: no arguments");
   peratom_flag = 1;
@@ -42,6 +45,8 @@ void ComputeGrainStress::init()
   if (!avec) error->all(FLERR, "Compute grain-stress requires atom_style grain");
   bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
   if (!bond) error->all(FLERR, "Compute grain-stress requires bond_style rbsn/aniso");
+  auto fixes = modify->get_fix_by_style("^fictitious-stress$");
+  fictitious = fixes.empty() ? nullptr : dynamic_cast<FixFictitiousStress *>(fixes[0]);
 }
 
 void ComputeGrainStress::compute_peratom()
@@ -59,6 +64,7 @@ void ComputeGrainStress::compute_peratom()
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < 6; k++) S[i][k] = 0.0;
   bond->grain_stress_tally(S);
+  if (fictitious) fictitious->grain_stress_tally(S);
   if (force->newton_bond) comm->reverse_comm(this);
 
   const int *mask = atom->mask;

@@ -3,8 +3,9 @@
 
    compute grain-stress: homogenized (Love-Weber) stress of every grain,
      sigma_i = (1/V_i) sym sum_c F_c (x) (x_c - x_i),
-   over the forces F_c the grain's bonds (rbsn/aniso) apply at their facet
-   points; tension positive.  Per-atom array: sxx syy szz sxy sxz syz and the
+   over the forces F_c the grain's bonds (rbsn/aniso) and fix
+   fictitious-stress (if defined) apply at the facet points; tension
+   positive.  Contacts (pair styles, walls) are not included yet.  Per-atom array: sxx syy szz sxy sxz syz and the
    principal stresses s1 >= s2 >= s3.  Evaluated only on the steps that
    something (dump, compute reduce, a variable) asks for it.
    Doc: doc/compute_grain_stress.rst
@@ -39,6 +40,7 @@ class ComputeGrainStress : public Compute {
   double **out;      // per-atom output
   class BondRBSNAniso *bond;
   class AtomVecGrain *avec;
+  class FixFictitiousStress *fictitious;
 };
 
 }    // namespace LAMMPS_NS

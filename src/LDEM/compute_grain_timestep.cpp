@@ -10,6 +10,8 @@
 #include "bond_rbsn_aniso.h"
 #include "comm.h"
 #include "error.h"
+#include "fix_fictitious_stress.h"
+#include "modify.h"
 #include "force.h"
 #include "memory.h"
 #include "update.h"
@@ -62,13 +64,17 @@ void ComputeGrainTimestep::evaluate()
   bond->stiffness_diagonal(kt, kr);
   // with newton bond on, a bond adds to a ghost grain whose owner is elsewhere
   if (force->newton_bond) comm->reverse_comm(this);
+  // the fictitious stress stiffens the lattice up to the largest longitudinal modulus
+  double stiff = 1.0;
+  for (auto &ifix : modify->get_fix_by_style("^fictitious-stress$"))
+    stiff = MAX(stiff, dynamic_cast<FixFictitiousStress *>(ifix)->stiffening());
 
   double dtt = INFINITY, dtr = INFINITY;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double kmax = MAX(kt[i][0], MAX(kt[i][1], kt[i][2]));
-    const double rmax = MAX(kr[i][0], MAX(kr[i][1], kr[i][2]));
+    const double kmax = stiff * MAX(kt[i][0], MAX(kt[i][1], kt[i][2]));
+    const double rmax = stiff * MAX(kr[i][0], MAX(kr[i][1], kr[i][2]));
     const double *I = avec->inertia[i];
     const double Imin = MIN(I[0], MIN(I[1], I[2]));
     if (kmax > 0.0) dtt = MIN(dtt, sqrt(2.0 * atom->rmass[i] / kmax));

@@ -6,8 +6,9 @@
    grain's stiffness (Yade's GlobalStiffnessTimeStepper form):
      dt_t = sqrt(2) min_i sqrt(m_i / max_w K_ww),
      dt_r = sqrt(2) min_i sqrt(I_min,i / max_w Krot_ww).
-   Scalar: min(dt_t, dt_r).  Vector: (dt_t, dt_r).  Fictitious-stress
-   stiffening is added by fix fictitious-stress when present.
+   Scalar: min(dt_t, dt_r).  Vector: (dt_t, dt_r).  The bond springs enter,
+   scaled by max(1, M_max / E_R) when fix fictitious-stress is defined
+   (M_max: its largest longitudinal modulus); contacts do not yet.
    Doc: doc/compute_grain_timestep.rst
 ------------------------------------------------------------------------- */
 

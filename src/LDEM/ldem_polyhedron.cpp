@@ -382,6 +382,21 @@ bool ConvexPolyhedron::decode(const double *buf, int n)
 
 /* ---------------------------------------------------------------------- */
 
+Vec3 LDEM::nucleus_from_faces(const ConvexPolyhedron &poly, const std::vector<double> &h)
+{
+  Mat3 A = Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (int f = 0; f < (int) poly.faces.size(); f++) {
+    const FacetProperties fp = poly.facet(f);
+    if (!(fp.area > 0.0)) continue;
+    A += fp.normal * fp.normal.transpose();
+    b += fp.normal * (fp.normal.dot(fp.centroid) - 0.5 * h[f]);
+  }
+  return A.ldlt().solve(b);
+}
+
+/* ---------------------------------------------------------------------- */
+
 PrincipalAxes LDEM::principal_axes(const Mat3 &inertia)
 {
   Eigen::SelfAdjointEigenSolver<Mat3> es(inertia);

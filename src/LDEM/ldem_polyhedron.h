@@ -95,6 +95,12 @@ class ConvexPolyhedron {
 };
 
 FacetProperties polygon_properties(const std::vector<Vec3> &loop);
+
+/* Voronoi nucleus of a cell: the point at distance h_f / 2 inside every face
+   plane (least squares; exact for a Voronoi cell whose h_f are the nucleus
+   distances across its faces, twice the nucleus-plane distance on surface
+   faces). */
+Vec3 nucleus_from_faces(const ConvexPolyhedron &poly, const std::vector<double> &h);
 PrincipalAxes principal_axes(const Mat3 &inertia);
 
 // quaternion (w, x, y, z) of a rotation matrix and back (LAMMPS ordering)

@@ -14,7 +14,9 @@
      n, s              facet normal (A -> B) and in-plane axis, A's body frame
      armA, armB        facet centroid relative to each centre, own body frame
      q0                relative orientation q_A^* q_B at the reference state
-     area              facet area (strength criteria)
+     area, h           facet area (strength criteria), nucleus distance
+     pA, pB            Voronoi nuclei relative to each centre, own body frame
+                       (the fictitious-stress strain estimator uses them)
    Kinematics are exact for large rigid rotations: the arms and the facet
    frame turn with the grains, and the relative rotation is measured from the
    reference relative orientation.
@@ -39,7 +41,10 @@ enum RecordIndex {
   REC_ARMB = 14,
   REC_Q0 = 17,
   REC_AREA = 21,
-  REC_SIZE = 22
+  REC_H = 22,
+  REC_PA = 23,
+  REC_PB = 26,
+  REC_SIZE = 29
 };
 
 namespace rbsn {
@@ -120,7 +125,8 @@ namespace rbsn {
 inline void rbsn_make_record(double area, const double *c, const double *n, const double *s,
                              double Jss, double Jtt, double Jst, double h, const double *xA,
                              const double *xB, const double *RA, const double *RB,
-                             const double *qA, const double *qB, double *rec)
+                             const double *qA, const double *qB, double *rec,
+                             const double *nucA = nullptr)
 {
   using namespace rbsn;
   rec[REC_KA] = area / h;
@@ -142,6 +148,18 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
   }
   quat_conj_mul(qA, qB, rec + REC_Q0);
   rec[REC_AREA] = area;
+  rec[REC_H] = h;
+  // nuclei: N_A given (or the centre), N_B = N_A + h n
+  double pa[3], pb[3];
+  for (int k = 0; k < 3; k++) {
+    const double NA = nucA ? nucA[k] : xA[k];
+    pa[k] = NA - xA[k];
+    pb[k] = NA + h * n[k] - xB[k];
+  }
+  for (int k = 0; k < 3; k++) {
+    rec[REC_PA + k] = RA[k] * pa[0] + RA[3 + k] * pa[1] + RA[6 + k] * pa[2];
+    rec[REC_PB + k] = RB[k] * pb[0] + RB[3 + k] * pb[1] + RB[6 + k] * pb[2];
+  }
 }
 
 /* Spring state of one bond: what the fracture criteria and the output need. */

@@ -1,0 +1,123 @@
+#!/usr/bin/python3
+"""Benchmark: bond_style rbsn/aniso against LAMMPS' bpm/rotational on the same grains and
+the same bond graph, alternating runs in one invocation (the machine is noisy), on 1 and
+2 MPI ranks.  Prints bond-steps per second from LAMMPS' own "Bond" timing line.
+
+    bench/rbsn/rbsn_vs_bpm.py --build build [--grains 10000] [--steps 1000] [--repeat 3]
+
+Not a test: it asserts nothing.  Results go to doc/performance.md by hand.
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+
+import numpy as np
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--build", default="build")
+ap.add_argument("--grains", type=int, default=10000)
+ap.add_argument("--steps", type=int, default=1000)
+ap.add_argument("--repeat", type=int, default=3)
+ap.add_argument("--ranks", default="1,2")
+args = ap.parse_args()
+build = os.path.abspath(args.build)
+env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           LD_LIBRARY_PATH=build)
+work = tempfile.mkdtemp(prefix="ldem_bench_")
+L = 0.05 * (args.grains / 1000) ** (1 / 3)
+subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
+                str(args.grains), "--seed", "1", "--quiet", "-o", "grains.data"], cwd=work,
+               check=True, env=env)
+
+# the same grains as bpm/sphere particles: diameter = 2 x contact radius, same mass
+atoms, bonds, box = [], [], []
+with open(f"{work}/grains.data") as f:
+    sec = None
+    for line in f:
+        s = line.split("#")[0].strip()
+        if not s:
+            continue
+        if s in ("Atoms", "Bonds", "Grains", "Vertices", "Faces"):
+            sec = s
+            continue
+        w = s.split()
+        if sec is None and len(w) == 4 and w[2].endswith("lo"):
+            box.append(s)
+        elif sec == "Atoms":
+            vol, m, r = float(w[2]), float(w[3]), float(w[4])
+            rho = m / (4 / 3 * np.pi * r ** 3)
+            atoms.append(f"{w[0]} 1 {w[1]} {2 * r:.17g} {rho:.17g} {w[5]} {w[6]} {w[7]}")
+        elif sec == "Bonds":
+            bonds.append(s)
+with open(f"{work}/bpm.data", "w") as f:
+    f.write(f"bpm/sphere copy of grains.data\n\n{len(atoms)} atoms\n1 atom types\n"
+            f"{len(bonds)} bonds\n1 bond types\n\n" + "\n".join(box) + "\n\nAtoms # bpm/sphere\n\n"
+            + "\n".join(atoms) + "\n\nBonds\n\n" + "\n".join(bonds) + "\n")
+
+COMMON = """units si
+boundary s s s
+comm_modify cutoff {cut}
+special_bonds lj 0 1 1 coul 0 1 1
+newton on on
+"""
+RBSN = COMMON + """atom_style grain
+atom_modify map array
+read_data grains.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
+bond_style rbsn/aniso
+bond_coeff * 60e9
+fix 1 all nve/grain
+velocity all create 1e16 1 loop geom
+timestep 1e-7
+thermo 100000
+run {steps}
+"""
+BPM = COMMON + """atom_style bpm/sphere
+atom_modify map array
+read_data bpm.data
+bond_style bpm/rotational break no
+bond_coeff 1 1e9 1e9 1e-3 1e-3 1 1 1 1 0 0 0 0
+fix 1 all nve/bpm/sphere
+velocity all create 1e16 1 loop geom
+timestep 1e-7
+thermo 100000
+run {steps}
+"""
+cut = 0.02 * L / 0.05 + 0.005
+
+
+def bond_time(script, nranks):
+    with open(f"{work}/in.bench", "w") as f:
+        f.write(script.format(cut=cut, steps=args.steps))
+    cmd = [f"{build}/lmp", "-in", "in.bench", "-log", "none", "-screen", "none"]
+    cmd = ["mpirun", "-np", str(nranks), "--oversubscribe"] + cmd if nranks > 1 else cmd
+    out = subprocess.run(cmd + ["-echo", "none"], cwd=work, capture_output=True, text=True,
+                         env=env)
+    cmd2 = cmd[:-2] + ["-screen", f"screen{nranks}.txt"]
+    out = subprocess.run(cmd2, cwd=work, capture_output=True, text=True, env=env)
+    text = open(f"{work}/screen{nranks}.txt").read()
+    m = re.search(r"^Bond\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)", text, re.M)
+    loop = re.search(r"Loop time of (\S+)", text)
+    if not m:
+        raise SystemExit(text[-3000:])
+    return float(m.group(2)), float(loop.group(1))    # average Bond time over ranks
+
+
+nb = len(bonds)
+print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} cores")
+for nr in [int(r) for r in args.ranks.split(",")]:
+    t = {"rbsn/aniso": [], "bpm/rotational": []}
+    for rep in range(args.repeat):
+        t["rbsn/aniso"].append(bond_time(RBSN, nr))
+        t["bpm/rotational"].append(bond_time(BPM, nr))
+    res = {}
+    for k, v in t.items():
+        tb = statistics.median(x[0] for x in v)
+        tl = statistics.median(x[1] for x in v)
+        res[k] = nb * args.steps / tb
+        print(f"  {nr} rank(s)  {k:15s} Bond {tb:7.3f} s  loop {tl:7.3f} s  "
+              f"{res[k]:.3e} bond-steps/s")
+    print(f"  {nr} rank(s)  rbsn/aniso : bpm/rotational = "
+          f"{res['rbsn/aniso'] / res['bpm/rotational']:.2f}")

@@ -1,0 +1,465 @@
+/* ----------------------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+   fix fictitious-stress (see fix_fictitious_stress.h)
+------------------------------------------------------------------------- */
+
+#include "fix_fictitious_stress.h"
+
+#include "atom.h"
+#include "atom_vec_grain.h"
+#include "bond_rbsn_aniso.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_bond_history.h"
+#include "force.h"
+#include "memory.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include "ldem_rbsn.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using namespace LDEM;
+
+enum { COMM_ACC = 0, COMM_SF = 1 };
+
+/* ----------------------------------------------------------------------
+   fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
+     axis ax ay az           isotropy-plane normal for all grains (lab frame)
+     force average|lever     facet force from the two grains' stresses
+     cond C                  largest condition number of a grain's estimator
+------------------------------------------------------------------------- */
+
+FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
+    Fix(_lmp, narg, arg), E_R(0.0), consistent(0), condmax(1e8), nmax(0), acc(nullptr),
+    sf(nullptr), nskipped(0), comm_mode(COMM_ACC), avec(nullptr), bond(nullptr)
+{
+  if (narg < 8)
+    utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
+  ti.E1 = utils::numeric(FLERR, arg[3], false, lmp);
+  ti.E2 = utils::numeric(FLERR, arg[4], false, lmp);
+  ti.G12 = utils::numeric(FLERR, arg[5], false, lmp);
+  ti.nu12 = utils::numeric(FLERR, arg[6], false, lmp);
+  ti.nu23 = utils::numeric(FLERR, arg[7], false, lmp);
+  const std::string why = ti_check(ti);
+  if (!why.empty())
+    error->all(FLERR,
+               "Fix fictitious-stress: the transversely isotropic constants E1 {} E2 {} G12 {} "
+               "nu12 {} nu23 {} do not give a positive-definite stiffness: {}",
+               ti.E1, ti.E2, ti.G12, ti.nu12, ti.nu23, why);
+  C = ti_stiffness(ti);
+
+  avec = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
+  if (!avec) error->all(FLERR, "Fix fictitious-stress requires atom_style grain");
+
+  int iarg = 8;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "axis") == 0) {
+      if (iarg + 4 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress axis", error);
+      double a[3];
+      for (int k = 0; k < 3; k++) a[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      const double len = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      if (!(len > 0.0)) error->all(FLERR, "Fix fictitious-stress axis must be a non-zero vector");
+      // overrides the isotropy-plane normals of the data file (stored in the body frames)
+      for (int i = 0; i < atom->nlocal; i++) {
+        if (!(atom->mask[i] & groupbit)) continue;
+        double R[9];
+        rbsn::quat_to_mat(atom->quat[i], R);
+        for (int k = 0; k < 3; k++)
+          avec->axis[i][k] = (R[k] * a[0] + R[3 + k] * a[1] + R[6 + k] * a[2]) / len;
+      }
+      iarg += 4;
+    } else if (strcmp(arg[iarg], "force") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress force", error);
+      if (strcmp(arg[iarg + 1], "average") == 0)
+        consistent = 0;
+      else if (strcmp(arg[iarg + 1], "lever") == 0)
+        consistent = 1;
+      else
+        error->all(FLERR, "Fix fictitious-stress force must be 'average' or 'lever', not {}",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "cond") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress cond", error);
+      condmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(condmax > 1.0)) error->all(FLERR, "Fix fictitious-stress cond must be > 1");
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown fix fictitious-stress keyword {}", arg[iarg]);
+  }
+
+  scalar_flag = 1;
+  extscalar = 0;
+  global_freq = 1;
+  virial_global_flag = virial_peratom_flag = 1;
+  thermo_virial = 1;
+  comm_forward = 6;
+  comm_reverse = 18;
+
+  if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
+    error->warning(FLERR,
+                   "Fix fictitious-stress: nu12 = {} is {:.3f} of its positive-definite limit; "
+                   "the stiffness is nearly singular (see the doc page on extreme cases)",
+                   ti.nu12, ti_nu12_fraction(ti));
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixFictitiousStress::~FixFictitiousStress()
+{
+  memory->destroy(acc);
+  memory->destroy(sf);
+}
+
+int FixFictitiousStress::setmask()
+{
+  return PRE_REVERSE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixFictitiousStress::init()
+{
+  bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
+  if (!bond) error->all(FLERR, "Fix fictitious-stress requires bond_style rbsn/aniso");
+  E_R = bond->E[1];
+  for (int t = 2; t <= atom->nbondtypes; t++)
+    if (bond->E[t] != E_R)
+      error->all(FLERR, "Fix fictitious-stress needs the same E_R on all bond types "
+                 "(type 1: {}, type {}: {})", E_R, t, bond->E[t]);
+  for (int t = 1; t <= atom->nbondtypes; t++)
+    if (bond->alpha[t] != 1.0)
+      error->all(FLERR, "Fix fictitious-stress needs the elastically uniform lattice: "
+                 "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
+  if (comm->me == 0) {
+    const double Mmax = ti_max_longitudinal(C);
+    if (E_R < 0.25 * Mmax)
+      error->warning(FLERR,
+                     "Fix fictitious-stress: E_R = {} is below a quarter of the largest "
+                     "longitudinal modulus {} of the TI stiffness; short-wavelength modes "
+                     "are then soft and lightly damped runs may grow (keep E_R between "
+                     "(E1+E2)/2 and max(E1, E2))",
+                     E_R, Mmax);
+  }
+}
+
+double FixFictitiousStress::stiffening() const
+{
+  if (!(E_R > 0.0)) return 1.0;
+  return MAX(1.0, ti_max_longitudinal(C) / E_R);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixFictitiousStress::grow()
+{
+  if (atom->nmax > nmax) {
+    nmax = atom->nmax;
+    memory->destroy(acc);
+    memory->destroy(sf);
+    memory->create(acc, nmax, 18, "fictitious-stress:acc");
+    memory->create(sf, nmax, 6, "fictitious-stress:sf");
+  }
+}
+
+void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
+{
+  pre_reverse(eflag, vflag);
+}
+
+void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
+{
+  v_init(vflag);
+  bond->ensure_records();
+  compute_strain_and_stress();
+  const int newton = force->newton_bond;
+  if (vflag_global) {
+    if (newton) {
+      if (consistent) apply_forces<1, 1, 1>(); else apply_forces<1, 0, 1>();
+    } else {
+      if (consistent) apply_forces<0, 1, 1>(); else apply_forces<0, 0, 1>();
+    }
+  } else {
+    if (newton) {
+      if (consistent) apply_forces<1, 1, 0>(); else apply_forces<1, 0, 0>();
+    } else {
+      if (consistent) apply_forces<0, 1, 0>(); else apply_forces<0, 0, 0>();
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   strain estimate per grain (corotational least squares on nucleus
+   displacements, in the grain's body frame) and its fictitious stress
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::compute_strain_and_stress()
+{
+  grow();
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  double **x = atom->x;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
+
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < 18; k++) acc[i][k] = 0.0;
+
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) std::swap(a, b);
+    const double *rec = bondstore[n];
+    const double w = rec[REC_KA];    // A/h
+    double NA[3], NB[3], D[3];
+    rbsn::matvec(rot[a], rec + REC_PA, NA);
+    rbsn::matvec(rot[b], rec + REC_PB, NB);
+    for (int k = 0; k < 3; k++) D[k] = (x[b][k] + NB[k]) - (x[a][k] + NA[k]);
+    const double h = rec[REC_H];
+    if (newton || a < nlocal) {
+      // A's frame: reference offset h n, current R_A^T D
+      const double *Ra = rot[a];
+      double d0[3], u[3];
+      for (int k = 0; k < 3; k++) {
+        d0[k] = h * rec[REC_N + k];
+        u[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - d0[k];
+      }
+      double *s = acc[a];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) {
+          s[3 * p + q] += w * u[p] * d0[q];
+          s[9 + 3 * p + q] += w * d0[p] * d0[q];
+        }
+    }
+    if (newton || b < nlocal) {
+      // B's frame: reference offset -h Q0^T n (Q0 = R_A0^T R_B0), current -R_B^T D
+      const double *Rb = rot[b];
+      double Q0[9], nB[3], d0[3], u[3];
+      rbsn::quat_to_mat(rec + REC_Q0, Q0);
+      for (int k = 0; k < 3; k++)
+        nB[k] = Q0[k] * rec[REC_N] + Q0[3 + k] * rec[REC_N + 1] + Q0[6 + k] * rec[REC_N + 2];
+      for (int k = 0; k < 3; k++) {
+        d0[k] = -h * nB[k];
+        u[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) - d0[k];
+      }
+      double *s = acc[b];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) {
+          s[3 * p + q] += w * u[p] * d0[q];
+          s[9 + 3 * p + q] += w * d0[p] * d0[q];
+        }
+    }
+  }
+  if (newton) {
+    comm_mode = COMM_ACC;
+    comm->reverse_comm(this);
+  }
+
+  bigint skipped = 0;
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
+    if (!(atom->mask[i] & groupbit)) continue;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> S(acc[i]), M(acc[i] + 9);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(M, Eigen::EigenvaluesOnly);
+    const double lmin = es.eigenvalues()[0], lmax = es.eigenvalues()[2];
+    if (!(lmin > 0.0) || lmax > condmax * lmin) {
+      skipped++;
+      continue;
+    }
+    const Eigen::Matrix3d G = S * M.inverse();
+    const Eigen::Matrix3d eps = 0.5 * (G + G.transpose());
+    double e[9], s[9];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) e[3 * p + q] = eps(p, q);
+    ti_stress(C, avec->axis[i], e, E_R, s);
+    // to the lab frame: R s R^T
+    const double *R = rot[i];
+    double t[9], sl[9];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        t[3 * p + q] = s[3 * p] * R[3 * q] + s[3 * p + 1] * R[3 * q + 1] + s[3 * p + 2] * R[3 * q + 2];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        sl[3 * p + q] = R[3 * p] * t[q] + R[3 * p + 1] * t[3 + q] + R[3 * p + 2] * t[6 + q];
+    sf[i][0] = sl[0];
+    sf[i][1] = sl[4];
+    sf[i][2] = sl[8];
+    sf[i][3] = sl[1];
+    sf[i][4] = sl[2];
+    sf[i][5] = sl[5];
+  }
+  MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  comm_mode = COMM_SF;
+  comm->forward_comm(this);
+}
+
+/* ----------------------------------------------------------------------
+   fictitious facet force on A (B gets -F) and its point of application
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm) const
+{
+  double **x = atom->x;
+  double **rot = bond->rotations();
+  const double *rec = bond->history()->bondstore[n];
+  const double *Sa = sf[a], *Sb = sf[b];
+  double armA[3], armB[3];
+  rbsn::matvec(rot[a], rec + REC_ARMA, armA);
+  rbsn::matvec(rot[b], rec + REC_ARMB, armB);
+  for (int k = 0; k < 3; k++) pm[k] = 0.5 * (x[a][k] + armA[k] + x[b][k] + armB[k]);
+  auto sdot = [](const double *S, const double *v, double *out) {
+    out[0] = S[0] * v[0] + S[3] * v[1] + S[4] * v[2];
+    out[1] = S[3] * v[0] + S[1] * v[1] + S[5] * v[2];
+    out[2] = S[4] * v[0] + S[5] * v[1] + S[2] * v[2];
+  };
+  if (!consistent) {
+    double nl[3], fa[3], fb[3];
+    rbsn::matvec(rot[a], rec + REC_N, nl);
+    sdot(Sa, nl, fa);
+    sdot(Sb, nl, fb);
+    const double half_area = 0.5 * rec[REC_AREA];
+    for (int k = 0; k < 3; k++) F[k] = half_area * (fa[k] + fb[k]);
+  } else {
+    // levers from the nuclei to the facet centroid
+    double la[3], lb[3], va[3], vb[3], fa[3], fb[3];
+    for (int k = 0; k < 3; k++) {
+      va[k] = rec[REC_ARMA + k] - rec[REC_PA + k];
+      vb[k] = rec[REC_ARMB + k] - rec[REC_PB + k];
+    }
+    rbsn::matvec(rot[a], va, la);
+    rbsn::matvec(rot[b], vb, lb);
+    sdot(Sa, la, fa);
+    sdot(Sb, lb, fb);
+    const double w = rec[REC_KA];    // A/h
+    for (int k = 0; k < 3; k++) F[k] = w * (fa[k] - fb[k]);
+  }
+}
+
+template <int NEWTON, int CONSISTENT, int VFLAG> void FixFictitiousStress::apply_forces()
+{
+  double **x = atom->x;
+  double **f = atom->f;
+  double **torque = atom->torque;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  double F[3], pm[3], l[3], c[3];
+
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) std::swap(a, b);
+    facet_force(n, a, b, F, pm);
+    if (NEWTON || a < nlocal) {
+      for (int k = 0; k < 3; k++) {
+        f[a][k] += F[k];
+        l[k] = pm[k] - x[a][k];
+      }
+      rbsn::cross(l, F, c);
+      for (int k = 0; k < 3; k++) torque[a][k] += c[k];
+    }
+    if (NEWTON || b < nlocal) {
+      for (int k = 0; k < 3; k++) {
+        f[b][k] -= F[k];
+        l[k] = pm[k] - x[b][k];
+      }
+      rbsn::cross(l, F, c);
+      for (int k = 0; k < 3; k++) torque[b][k] -= c[k];
+    }
+    if (VFLAG) {
+      const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
+      const double d[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+      virial[0] += fr * d[0] * F[0];
+      virial[1] += fr * d[1] * F[1];
+      virial[2] += fr * d[2] * F[2];
+      virial[3] += fr * d[0] * F[1];
+      virial[4] += fr * d[0] * F[2];
+      virial[5] += fr * d[1] * F[2];
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixFictitiousStress::grain_stress_tally(double **S)
+{
+  tagint *tag = atom->tag;
+  double **x = atom->x;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_bond;
+  double F[3], pm[3];
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (tag[a] > tag[b]) std::swap(a, b);
+    facet_force(n, a, b, F, pm);
+    for (int side = 0; side < 2; side++) {
+      const int i = side ? b : a;
+      if (!newton && i >= nlocal) continue;
+      const double sg = side ? -1.0 : 1.0;
+      const double l[3] = {pm[0] - x[i][0], pm[1] - x[i][1], pm[2] - x[i][2]};
+      S[i][0] += sg * F[0] * l[0];
+      S[i][1] += sg * F[1] * l[1];
+      S[i][2] += sg * F[2] * l[2];
+      S[i][3] += sg * 0.5 * (F[0] * l[1] + F[1] * l[0]);
+      S[i][4] += sg * 0.5 * (F[0] * l[2] + F[2] * l[0]);
+      S[i][5] += sg * 0.5 * (F[1] * l[2] + F[2] * l[1]);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixFictitiousStress::compute_scalar()
+{
+  return (double) nskipped;
+}
+
+int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
+                                           int * /*pbc*/)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < 6; k++) buf[m++] = sf[list[i]][k];
+  return m;
+}
+
+void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < 6; k++) sf[i][k] = buf[m++];
+}
+
+int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < 18; k++) buf[m++] = acc[i][k];
+  return m;
+}
+
+void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < 18; k++) acc[list[i]][k] += buf[m++];
+}
+
+double FixFictitiousStress::memory_usage()
+{
+  return (double) nmax * 24 * sizeof(double);
+}

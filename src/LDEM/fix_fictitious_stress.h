@@ -1,0 +1,75 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   fix fictitious-stress: transversely isotropic elasticity on the RBSN
+   lattice of bond_style rbsn/aniso (Rasmussen & Assis fictitious stress).
+   Each step: a corotational least-squares strain estimate per grain from
+   the displacements of its bonded neighbours' Voronoi nuclei (exact for
+   affine fields, also at free surfaces), the fictitious stress
+   sigma_f = (C - E_R I) : eps with C the TI stiffness about the grain's
+   isotropy-plane normal, and on every bond the facet force from the two
+   grains' fictitious stresses (averaged, or the nucleus-lever form).
+   Applied before LAMMPS' reverse communication, so ghost contributions are
+   summed by LAMMPS and fix damping/cundall sees the total force.
+   Doc: doc/fix_fictitious_stress.rst
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(fictitious-stress,FixFictitiousStress);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_FICTITIOUS_STRESS_H
+#define LMP_FIX_FICTITIOUS_STRESS_H
+
+#include "fix.h"
+#include "ldem_ti.h"
+
+namespace LAMMPS_NS {
+
+class FixFictitiousStress : public Fix {
+ public:
+  FixFictitiousStress(class LAMMPS *, int, char **);
+  ~FixFictitiousStress() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_reverse(int, int) override;
+  void pre_reverse(int, int) override;
+  void min_setup(int) override {}
+  double compute_scalar() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+  double memory_usage() override;
+
+  // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)
+  double stiffening() const;
+  // Love-Weber sums of the fictitious forces (see BondRBSNAniso::grain_stress_tally)
+  void grain_stress_tally(double **S);
+
+ private:
+  LDEM::TIConstants ti;
+  LDEM::TIStiffness C;
+  double E_R;
+  int consistent;     // 0: averaged facet stress, 1: nucleus-lever form
+  double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
+  int nmax;
+  double **acc;       // per grain: S (9) and M (9) sums of the estimator
+  double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
+  bigint nskipped;    // grains without a usable strain estimate (last step)
+  int comm_mode;
+  class AtomVecGrain *avec;
+  class BondRBSNAniso *bond;
+
+  void grow();
+  void compute_strain_and_stress();
+  template <int NEWTON, int CONSISTENT, int VFLAG> void apply_forces();
+  void facet_force(int n, int a, int b, double *F, double *pm) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
