@@ -1,0 +1,160 @@
+"""fix fictitious-stress: transversely isotropic elasticity on the RBSN lattice.
+
+Patch test at several orientations and E_R; bad constants; parallel consistency.
+The quasi-static virtual laboratory tests are in test_ti_lab.py.
+"""
+import os
+
+import numpy as np
+import pytest
+
+from ldemtest import READ_DATA, Grains, expm_skew, quat_mul, rot_quat, run_lammps, run_voronoi
+
+HEAD = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.02
+special_bonds lj 0 1 1 coul 0 1 1
+"""
+# the paper's point-load material (GPa)
+PL = dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.2, nu23=0.3)
+
+
+def ti_stiffness(E1, E2, G12, nu12, nu23, a):
+    """4th-order TI stiffness about the unit normal a, by inverting the compliance."""
+    S = np.zeros((6, 6))
+    G23 = E2 / (2 * (1 + nu23))
+    S[0, 0], S[1, 1], S[2, 2] = 1 / E1, 1 / E2, 1 / E2
+    S[0, 1] = S[1, 0] = S[0, 2] = S[2, 0] = -nu12 / E1
+    S[1, 2] = S[2, 1] = -nu23 / E2
+    S[3, 3], S[4, 4], S[5, 5] = 1 / G23, 1 / G12, 1 / G12
+    Cv = np.linalg.inv(S)    # Voigt 11 22 33 23 31 12 with engineering shear
+    idx = {(0, 0): 0, (1, 1): 1, (2, 2): 2, (1, 2): 3, (2, 1): 3, (0, 2): 4, (2, 0): 4,
+           (0, 1): 5, (1, 0): 5}
+    Cm = np.zeros((3, 3, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                for l in range(3):
+                    Cm[i, j, k, l] = Cv[idx[i, j], idx[k, l]]
+    # material frame: e1 = a
+    a = np.asarray(a, float) / np.linalg.norm(a)
+    t = np.cross(a, [1, 0, 0] if abs(a[0]) < 0.9 else [0, 1, 0])
+    t /= np.linalg.norm(t)
+    Q = np.array([a, t, np.cross(a, t)]).T    # columns: material axes in the lab
+    return np.einsum("ia,jb,kc,ld,abcd->ijkl", Q, Q, Q, Q, Cm)
+
+
+@pytest.fixture(scope="module")
+def box(tmp_path_factory):
+    d = tmp_path_factory.mktemp("box")
+    run_voronoi(["--box", 0.05, 0.05, 0.05, "--grains", 1000, "--seed", 21, "-o", "box.data"], d)
+    return d / "box.data"
+
+
+def fix_line(mat, axis, extra=""):
+    return (f"fix fs all fictitious-stress {mat['E1']} {mat['E2']} {mat['G12']} {mat['nu12']} "
+            f"{mat['nu23']} axis {axis[0]} {axis[1]} {axis[2]} {extra}\n")
+
+
+def open_lammps(workdir, data, E_R, fixcmd):
+    from lammps import lammps
+    cwd = os.getcwd()
+    os.chdir(workdir)
+    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    lmp.commands_string(HEAD + READ_DATA.format(file=str(data)) + f"""
+bond_style rbsn/aniso
+bond_coeff * {E_R}
+{fixcmd}
+compute gs all grain-stress
+fix 1 all nve/grain
+run 0 post no
+""")
+    os.chdir(cwd)
+    return lmp
+
+
+def impose(lmp, grains, N, F, Q):
+    qQ = rot_quat(Q)
+    ids = lmp.numpy.extract_atom("id")
+    x = lmp.numpy.extract_atom("x")
+    quat = lmp.numpy.extract_atom("quat")
+    for k in range(lmp.extract_global("nlocal")):
+        g = grains.index[int(ids[k])]
+        x[k][:] = F @ N[g] + Q @ (grains.x[g] - N[g])
+        quat[k][:] = quat_mul(qQ, grains.quat[g])
+
+
+@pytest.mark.parametrize("force", ["average", "lever"])
+def test_patch_test_ti(box, tmp_path, force):
+    """Affine strain (with a finite rotation) on 1000 Voronoi grains: interior grains in
+    equilibrium to 1e-10 of a bond force and their Love-Weber stress = C : eps to 1e-10,
+    at isotropy-plane orientations 0, 30, 60, 90 degrees and E_R = E1, E2, E1/2.
+    Second-order terms of the deformed configuration are predicted, not tolerated: the
+    facet force acts at the midpoint of the two facet points, half a jump eps h n from
+    the centroid, which adds (1/2V) sum A h sym(sigma n (x) eps n) to the stress and
+    sum A h/2 (eps n) x (sigma n) to the torque (zero for the springs alone)."""
+    grains = Grains(box)
+    N = grains.nuclei()
+    interior = set(grains.ids[grains.interior()])
+    rng = np.random.default_rng(8)
+    faces = {g: [(grains.facet(grains.index[g], fi), h) for fi, (_, h, _) in
+                 enumerate(grains.faces[grains.index[g]])] for g in interior}
+    for E_R in (PL["E1"], PL["E2"], 0.5 * PL["E1"]):
+        for deg in (0, 30, 60, 90):
+            th = np.radians(deg)
+            axis = np.array([np.sin(th), 0.0, np.cos(th)])
+            lmp = open_lammps(tmp_path, box, E_R, fix_line(PL, axis, f"force {force}"))
+            Cm = ti_stiffness(**PL, a=axis)
+            G = rng.uniform(-1e-3, 1e-3, (3, 3))    # round-off floor: 1e-18 m / (1e-3 h)
+            eps, W = 0.5 * (G + G.T), 0.5 * (G - G.T)
+            Q = expm_skew(W)
+            impose(lmp, grains, N, Q @ (np.eye(3) + eps), Q)
+            lmp.command("run 0 post no")
+            n = lmp.extract_global("nlocal")
+            ids = lmp.numpy.extract_atom("id")[:n]
+            f = lmp.numpy.extract_atom("f")[:n]
+            t = lmp.numpy.extract_atom("torque")[:n]
+            s = lmp.numpy.extract_compute("gs", 1, 2)[:n]
+            sig = np.einsum("ijkl,kl->ij", Cm, eps)
+            # typical bond force: the larger of the spring and the total facet force
+            fbond = max(np.abs(sig).max(), E_R * np.abs(eps).max()) * np.mean(grains.volume) ** (2 / 3)
+            size = np.mean(grains.volume) ** (1 / 3)
+            worst_f = worst_t = worst_s = 0.0
+            for k in range(n):
+                g = int(ids[k])
+                if g not in interior:
+                    continue
+                worst_f = max(worst_f, np.linalg.norm(f[k]))
+                want = sig.copy()
+                torque = np.zeros(3)
+                V = grains.volume[grains.index[g]]
+                for (area, _, nrm), h in faces[g]:
+                    want += area * h / (2 * V) * 0.5 * (np.outer(sig @ nrm, eps @ nrm) +
+                                                         np.outer(eps @ nrm, sig @ nrm))
+                    # the facet force acts half a jump (eps h n / 2) from the facet centroid
+                    torque += 0.5 * h * area * np.cross(eps @ nrm, sig @ nrm)
+                worst_t = max(worst_t, np.linalg.norm(t[k] - Q @ torque))
+                sv = s[k]
+                S = np.array([[sv[0], sv[3], sv[4]], [sv[3], sv[1], sv[5]], [sv[4], sv[5], sv[2]]])
+                worst_s = max(worst_s, np.abs(Q.T @ S @ Q - want).max())
+            lmp.close()
+            assert worst_f < 1e-10 * fbond, (E_R, deg, worst_f / fbond)
+            assert worst_t < 1e-10 * fbond * size, (E_R, deg)
+            assert worst_s < 1e-10 * np.abs(sig).max(), (E_R, deg, worst_s / np.abs(sig).max())
+
+
+@pytest.mark.parametrize("consts,message", [
+    (dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.6, nu23=0.3), r"1 - nu23 - 2 nu12\^2 E2/E1"),
+    (dict(E1=30e9, E2=-70e9, G12=20e9, nu12=0.2, nu23=0.3), r"E2 must be positive"),
+    (dict(E1=30e9, E2=70e9, G12=0, nu12=0.2, nu23=0.3), r"G12 must be positive"),
+    (dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.2, nu23=1.2), r"nu23 must lie in"),
+])
+def test_bad_constants(box, tmp_path, consts, message):
+    import re
+    script = HEAD + READ_DATA.format(file=str(box)) + "\nbond_style rbsn/aniso\nbond_coeff * 50e9\n" + \
+        fix_line(consts, (0, 0, 1)) + "run 0\n"
+    res = run_lammps(script, tmp_path, timeout=60)
+    assert res.returncode != 0
+    assert re.search(message, res.error_message() or ""), res.error_message()
