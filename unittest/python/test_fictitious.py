@@ -158,3 +158,33 @@ def test_bad_constants(box, tmp_path, consts, message):
     res = run_lammps(script, tmp_path, timeout=60)
     assert res.returncode != 0
     assert re.search(message, res.error_message() or ""), res.error_message()
+
+
+def test_parallel(box, tmp_path):
+    """With the fictitious stress: the forces of one state are the same on 1 and 2 ranks
+    (1e-13), and after 100 steps 1 vs 2 ranks, newton bond on and off agree as closely as
+    the summation order allows (see test_rbsn.test_parallel_and_newton)."""
+    import test_rbsn
+    fixcmd = fix_line(PL, (0.5, 0.0, 0.8660254037844386))
+    orig = test_rbsn.DYN
+    test_rbsn.DYN = orig.replace("fix 1 all nve/grain", fixcmd + "fix 1 all nve/grain")
+    try:
+        ref = test_rbsn.forces_after(tmp_path, box, 1, "on", tag="1on")
+        fscale = np.abs(ref[:, 1:4]).max()
+        for nprocs, newton in ((1, "off"), (2, "on"), (2, "off")):
+            got = test_rbsn.forces_after(tmp_path, box, nprocs, newton, tag=f"{nprocs}{newton}")
+            df = np.abs(got[:, 1:4] - ref[:, 1:4]).max() / fscale
+            print(f"fictitious stress, {nprocs} ranks, newton bond {newton}: {df:.2e}")
+            assert df <= (1e-13 if nprocs == 1 else 1e-9), (nprocs, newton, df)
+    finally:
+        test_rbsn.DYN = orig
+    same = """read_restart f1on.restart
+comm_modify cutoff 0.02
+""" + fixcmd + """run 0 post no
+write_dump all custom {f} id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+    r1 = run_lammps(same.format(f="s1.dump"), tmp_path, nprocs=1)
+    r2 = run_lammps(same.format(f="s2.dump"), tmp_path, nprocs=2)
+    assert r1.returncode == 0 and r2.returncode == 0, r2.output[-2000:]
+    a, b = np.loadtxt(tmp_path / "s1.dump", skiprows=9), np.loadtxt(tmp_path / "s2.dump", skiprows=9)
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-13 * fscale
