@@ -1,0 +1,300 @@
+#!/usr/bin/python3
+"""Point load on a transversely isotropic cube: the GBM (LDEM) against a finite element
+solution (CalculiX), after the paper's section 3.1.
+
+Problem (SI units): cube of side L = 0.1 m centred at the origin; bottom face z = -L/2
+clamped (FEM: its nodes fixed; GBM: the grains touching it held fixed); a vertical point
+load P = 1 kN downward at the centre of the top face (FEM: one node; GBM: the grain under
+that point); all other faces free.  Material: E1 = 30, E2 = 70, G12 = 20 GPa, nu12 = 0.2,
+nu23 = 0.3 (index 1 = normal of the isotropy plane), E_RBSN = E1.  The isotropy plane makes
+the angle theta with the vertical: normal a = (cos theta, 0, sin theta), so theta = 0 is a
+vertical plane and theta = 90 a horizontal one; the vertical mid-plane y = 0 contains the
+load and the normal.  Compared: the minimum principal stress sigma_3 (compression
+negative) at the GBM grain centroids within half a grain size of the mid-plane, against
+the FEM stress interpolated there, excluding 2 grain sizes around the load and 1 at the
+faces: relative L2 error.
+
+    pointload.py all --build build --out doc/figures     # 3 orientations x 3 resolutions
+    pointload.py one --build build --grains 10000 --theta 60 --out DIR
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
+
+L = 0.1
+P = 1.0e3
+MAT = dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.2, nu23=0.3)
+
+
+def env_for(build):
+    return dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                LD_LIBRARY_PATH=build)
+
+
+# ----------------------------------------------------------------------------- GBM
+
+def run_gbm(build, work, grains, theta, seed=1, nprocs=2):
+    from ldemtest import Grains
+    env = env_for(build)
+    os.makedirs(work, exist_ok=True)
+    data = os.path.join(work, "pl.data")
+    t0 = time.time()
+    subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
+                    str(grains), "--seed", str(seed), "--quiet", "-o", data], check=True, env=env)
+    g = Grains(data)
+    bottom = [int(g.ids[k]) for k in range(len(g.ids)) if any(t == -5 for t, _, _ in g.faces[k])]
+    # the grain whose top face contains the top centre
+    load = None
+    for k in range(len(g.ids)):
+        for fi, (t, _, vs) in enumerate(g.faces[k]):
+            if t != -6:
+                continue
+            poly = np.array([g.verts[k][v][:2] for v in vs])
+            # point-in-convex-polygon by signs of cross products (ccw seen from +z)
+            ok = True
+            for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+                if (b[0] - a[0]) * (0 - a[1]) - (b[1] - a[1]) * (0 - a[0]) < 0:
+                    ok = False
+                    break
+            if ok:
+                load = int(g.ids[k])
+    assert load is not None
+    with open(os.path.join(work, "groups.in"), "w") as f:
+        for i in range(0, len(bottom), 500):
+            f.write("group bottom id " + " ".join(map(str, bottom[i:i + 500])) + "\n")
+        f.write(f"group loaded id {load}\n")
+    th = np.radians(theta)
+    a = (np.cos(th), 0.0, np.sin(th))
+    size = (L ** 3 / grains) ** (1 / 3)
+    script = f"""units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff {2.5 * size}
+special_bonds lj 0 1 1 coul 0 1 1
+read_data pl.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
+bond_style rbsn/aniso
+bond_coeff * {MAT['E1']}
+fix fs all fictitious-stress {MAT['E1']} {MAT['E2']} {MAT['G12']} {MAT['nu12']} {MAT['nu23']} axis {a[0]} {a[1]} {a[2]}
+include groups.in
+group mobile subtract all bottom
+compute dt all grain/timestep
+compute gs all grain-stress
+thermo_style custom step ke c_dt
+run 0 post no
+variable dt equal 0.4*c_dt
+timestep ${{dt}}
+fix 1 mobile nve/grain
+fix load loaded addforce 0 0 {-P}
+fix damp mobile damping/cundall 0.7 0.7
+variable uz equal z[{load}]
+thermo 2000
+thermo_style custom step ke v_uz
+thermo_modify format float %.12g
+run {int(15 * L / size) * 40}
+write_dump all custom gbm.dump id x y z c_gs[1] c_gs[2] c_gs[3] c_gs[4] c_gs[5] c_gs[6] c_gs[9] modify sort id format float %.12g
+"""
+    with open(os.path.join(work, "in.pointload"), "w") as f:
+        f.write(script)
+    cmd = [f"{build}/lmp", "-in", "in.pointload", "-log", "log.lammps"]
+    if nprocs > 1:
+        cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
+    t1 = time.time()
+    res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
+    if res.returncode:
+        raise SystemExit(res.stdout[-3000:] + res.stderr[-3000:])
+    t2 = time.time()
+    rows = np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9)
+    # convergence: the loaded grain's settlement over the last two thermo outputs
+    uz = [float(l.split()[2]) for l in res.stdout.split("\n")
+          if re.match(r"^\s+\d+\s+\S+\s+\S+$", l)]
+    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0,
+                converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
+
+
+# ----------------------------------------------------------------------------- FEM
+
+def graded(n, lo, hi, focus, ratio):
+    """n intervals on [lo, hi], geometric towards `focus` (lo or hi); ratio = largest/smallest."""
+    q = ratio ** (1.0 / max(n - 1, 1))
+    w = q ** np.arange(n)
+    w /= w.sum()
+    x = lo + (hi - lo) * np.concatenate([[0], np.cumsum(w)])
+    if focus == lo:
+        return x
+    return (lo + hi - x)[::-1]
+
+
+def run_fem(work, theta, n=40):
+    """C3D8I (incompatible modes) on a rectilinear mesh graded towards the load point."""
+    os.makedirs(work, exist_ok=True)
+    half = n // 2
+    xs = np.concatenate([graded(half, -L / 2, 0.0, 0.0, 8.0)[:-1], graded(half, 0.0, L / 2, 0.0, 8.0)])
+    zs = graded(n, -L / 2, L / 2, L / 2, 8.0)
+    nx, nz = len(xs), len(zs)
+    nid = lambda i, j, k: 1 + i + nx * (j + nx * k)
+    th = np.radians(theta)
+    a = np.array([np.cos(th), 0.0, np.sin(th)])
+    b = np.array([0.0, 1.0, 0.0])
+    G23 = MAT["E2"] / (2 * (1 + MAT["nu23"]))
+    lines = ["*HEADING", f"LDEM point load, theta = {theta}", "*NODE, NSET=NALL"]
+    for k in range(nz):
+        for j in range(nx):
+            for i in range(nx):
+                lines.append(f"{nid(i, j, k)}, {xs[i]:.12g}, {xs[j]:.12g}, {zs[k]:.12g}")
+    lines.append("*ELEMENT, TYPE=C3D8I, ELSET=EALL")
+    e = 1
+    for k in range(nz - 1):
+        for j in range(nx - 1):
+            for i in range(nx - 1):
+                c = [nid(i, j, k), nid(i + 1, j, k), nid(i + 1, j + 1, k), nid(i, j + 1, k),
+                     nid(i, j, k + 1), nid(i + 1, j, k + 1), nid(i + 1, j + 1, k + 1),
+                     nid(i, j + 1, k + 1)]
+                lines.append(f"{e}, " + ", ".join(map(str, c)))
+                e += 1
+    lines += ["*NSET, NSET=NBOT"] + [str(nid(i, j, 0)) for j in range(nx) for i in range(nx)]
+    lines += ["*MATERIAL, NAME=TI", "*ELASTIC, TYPE=ENGINEERING CONSTANTS",
+              f"{MAT['E1']:.6g}, {MAT['E2']:.6g}, {MAT['E2']:.6g}, {MAT['nu12']}, {MAT['nu12']}, "
+              f"{MAT['nu23']}, {MAT['G12']:.6g}, {MAT['G12']:.6g},",
+              f"{G23:.6g}",
+              # local axis 1 = the normal a, axis 2 = y (in the isotropy plane)
+              "*ORIENTATION, NAME=OR1, SYSTEM=RECTANGULAR",
+              f"{a[0]:.12g}, {a[1]:.12g}, {a[2]:.12g}, {b[0]}, {b[1]}, {b[2]}",
+              "*SOLID SECTION, ELSET=EALL, MATERIAL=TI, ORIENTATION=OR1",
+              "*STEP", "*STATIC", "*BOUNDARY", "NBOT, 1, 3", "*CLOAD",
+              f"{nid(half, half, nz - 1)}, 3, {-P}", "*NODE FILE", "U", "*EL FILE", "S",
+              "*END STEP"]
+    with open(os.path.join(work, "pl.inp"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    t0 = time.time()
+    ccx = shutil.which("ccx") or shutil.which("ccx2.20") or "ccx"
+    res = subprocess.run([ccx, "-i", "pl"], cwd=work, capture_output=True, text=True,
+                         env=dict(os.environ, OMP_NUM_THREADS="2"))
+    if res.returncode or not os.path.exists(os.path.join(work, "pl.frd")):
+        raise SystemExit("CalculiX failed:\n" + res.stdout[-3000:] + res.stderr[-2000:])
+    t1 = time.time()
+    # nodal stresses (extrapolated and averaged by CalculiX) from the frd file
+    stress = np.zeros((nx * nx * nz, 6))
+    with open(os.path.join(work, "pl.frd")) as f:
+        inblock = False
+        for line in f:
+            if line.startswith(" -4  STRESS"):
+                inblock = True
+                continue
+            if inblock:
+                if line.startswith(" -3"):
+                    break
+                if line.startswith(" -1"):
+                    node = int(line[3:13])
+                    vals = [float(line[13 + 12 * q:25 + 12 * q]) for q in range(6)]
+                    stress[node - 1] = vals    # xx yy zz xy yz zx
+    grid = stress.reshape(nz, nx, nx, 6).transpose(2, 1, 0, 3)    # [i, j, k]
+    return dict(xs=xs, zs=zs, grid=grid, fem_time=t1 - t0, nodes=nx * nx * nz)
+
+
+def fem_at(fem, pts):
+    from scipy.interpolate import RegularGridInterpolator
+    out = np.zeros((len(pts), 6))
+    for c in range(6):
+        f = RegularGridInterpolator((fem["xs"], fem["xs"], fem["zs"]), fem["grid"][..., c])
+        out[:, c] = f(pts)
+    return out
+
+
+def sigma3(s):
+    """minimum principal stress of rows xx yy zz xy yz zx"""
+    out = np.zeros(len(s))
+    for k, v in enumerate(s):
+        T = np.array([[v[0], v[3], v[5]], [v[3], v[1], v[4]], [v[5], v[4], v[2]]])
+        out[k] = np.linalg.eigvalsh(T)[0]
+    return out
+
+
+# ----------------------------------------------------------------------------- compare
+
+def compare(gbm, fem, theta, png=None):
+    rows, d = gbm["rows"], gbm["size"]
+    x, y, z = rows[:, 1], rows[:, 2], rows[:, 3]
+    s3_gbm = rows[:, 10]
+    mid = np.abs(y) < 0.5 * d
+    r_load = np.sqrt(x ** 2 + y ** 2 + (z - L / 2) ** 2)
+    inner = (r_load > 2 * d) & (np.abs(x) < L / 2 - d) & (z > -L / 2 + d) & (z < L / 2 - d)
+    sel = mid & inner
+    pts = np.column_stack([x[sel], y[sel], z[sel]])
+    s3_fem = sigma3(fem_at(fem, pts))
+    err = np.sqrt(np.sum((s3_gbm[sel] - s3_fem) ** 2) / np.sum(s3_fem ** 2))
+    if png:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        import matplotlib.tri as mtri
+        lim = np.percentile(np.abs(s3_fem), 98)
+        levels = np.linspace(-lim, 0.2 * lim, 25)
+        fig, ax = plt.subplots(1, 3, figsize=(15, 4.6))
+        m = mid & (r_load > 0.5 * d)
+        tri = mtri.Triangulation(x[m] * 1e3, z[m] * 1e3)
+        c0 = ax[0].tricontourf(tri, np.clip(s3_gbm[m], levels[0], levels[-1]), levels, cmap="viridis")
+        j0 = np.argmin(np.abs(fem["xs"]))
+        XX, ZZ = np.meshgrid(fem["xs"] * 1e3, fem["zs"] * 1e3, indexing="ij")
+        s3f = sigma3(fem["grid"][:, j0, :, :].reshape(-1, 6)).reshape(XX.shape)
+        ax[1].contourf(XX, ZZ, np.clip(s3f, levels[0], levels[-1]), levels, cmap="viridis")
+        tri2 = mtri.Triangulation(x[sel] * 1e3, z[sel] * 1e3)
+        dl = np.linspace(-0.3 * lim, 0.3 * lim, 25)
+        c2 = ax[2].tricontourf(tri2, np.clip(s3_gbm[sel] - s3_fem, dl[0], dl[-1]), dl, cmap="RdBu_r")
+        for a_, t_ in zip(ax, ("GBM (LDEM), grain centroids", "FEM (CalculiX C3D8I)",
+                               f"GBM - FEM (compared region), rel. L2 {err:.3f}")):
+            a_.set_title(t_)
+            a_.set_aspect("equal")
+            a_.set_xlabel("x (mm)")
+            a_.set_ylabel("z (mm)")
+        fig.colorbar(c0, ax=ax[:2], label="sigma_3 (Pa)", shrink=0.8)
+        fig.colorbar(c2, ax=ax[2], label="difference (Pa)", shrink=0.8)
+        fig.suptitle(f"Point load, isotropy plane at theta = {theta} deg from vertical, "
+                     f"{len(rows)} grains")
+        fig.savefig(png, dpi=110)
+        plt.close(fig)
+    return err, int(sel.sum())
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("mode", choices=["one", "all"])
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--out", default="pointload_out")
+    ap.add_argument("--grains", type=int, default=10000)
+    ap.add_argument("--theta", type=float, default=0.0)
+    ap.add_argument("--fem-n", type=int, default=40)
+    args = ap.parse_args()
+    build = os.path.abspath(args.build)
+    out = os.path.abspath(args.out)
+    os.makedirs(out, exist_ok=True)
+    cases = [(args.grains, args.theta)] if args.mode == "one" else \
+        [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
+    results = []
+    fems = {}
+    for n, t in cases:
+        if t not in fems:
+            fems[t] = run_fem(os.path.join(out, f"fem_t{int(t)}"), t, args.fem_n)
+        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t)
+        png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
+        err, npts = compare(gbm, fems[t], t, png)
+        r = dict(theta=t, grains=n, err=err, points=npts, gbm_time=gbm["gbm_time"],
+                 fem_time=fems[t]["fem_time"], converged=gbm["converged"])
+        print(json.dumps(r), flush=True)
+        results.append(r)
+    with open(os.path.join(out, "results.json"), "w") as f:
+        json.dump(results, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
