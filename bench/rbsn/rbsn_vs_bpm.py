@@ -59,7 +59,7 @@ with open(f"{work}/bpm.data", "w") as f:
 
 COMMON = """units si
 boundary s s s
-comm_modify cutoff {cut}
+comm_modify cutoff {cut} vel yes
 special_bonds lj 0 1 1 coul 0 1 1
 newton on on
 """
@@ -70,18 +70,18 @@ bond_style rbsn/aniso
 bond_coeff * 60e9
 fix 1 all nve/grain
 velocity all create 1e16 1 loop geom
-timestep 1e-7
+timestep 2e-8
 thermo 100000
 run {steps}
 """
 BPM = COMMON + """atom_style bpm/sphere
 atom_modify map array
 read_data bpm.data
-bond_style bpm/rotational break no
-bond_coeff 1 1e9 1e9 1e-3 1e-3 1 1 1 1 0 0 0 0
+bond_style bpm/rotational break no smooth no
+bond_coeff 1 2e8 2e8 1e-3 1e-3 1 1 1 1 0 0 0 0
 fix 1 all nve/bpm/sphere
 velocity all create 1e16 1 loop geom
-timestep 1e-7
+timestep 2e-8
 thermo 100000
 run {steps}
 """
@@ -91,12 +91,9 @@ cut = 0.02 * L / 0.05 + 0.005
 def bond_time(script, nranks):
     with open(f"{work}/in.bench", "w") as f:
         f.write(script.format(cut=cut, steps=args.steps))
-    cmd = [f"{build}/lmp", "-in", "in.bench", "-log", "none", "-screen", "none"]
+    cmd = [f"{build}/lmp", "-in", "in.bench", "-log", "none", "-screen", f"screen{nranks}.txt"]
     cmd = ["mpirun", "-np", str(nranks), "--oversubscribe"] + cmd if nranks > 1 else cmd
-    out = subprocess.run(cmd + ["-echo", "none"], cwd=work, capture_output=True, text=True,
-                         env=env)
-    cmd2 = cmd[:-2] + ["-screen", f"screen{nranks}.txt"]
-    out = subprocess.run(cmd2, cwd=work, capture_output=True, text=True, env=env)
+    subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
     text = open(f"{work}/screen{nranks}.txt").read()
     m = re.search(r"^Bond\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)", text, re.M)
     loop = re.search(r"Loop time of (\S+)", text)
