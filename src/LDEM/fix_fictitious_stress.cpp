@@ -18,7 +18,6 @@
 
 #include "ldem_rbsn.h"
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <cstring>
 
@@ -241,14 +240,11 @@ void FixFictitiousStress::compute_strain_and_stress()
         }
     }
     if (newton || b < nlocal) {
-      // B's frame: reference offset -h Q0^T n (Q0 = R_A0^T R_B0), current -R_B^T D
+      // B's frame: reference offset -h n_B, current -R_B^T D
       const double *Rb = rot[b];
-      double Q0[9], nB[3], d0[3], u[3];
-      rbsn::quat_to_mat(rec + REC_Q0, Q0);
-      for (int k = 0; k < 3; k++)
-        nB[k] = Q0[k] * rec[REC_N] + Q0[3 + k] * rec[REC_N + 1] + Q0[6 + k] * rec[REC_N + 2];
+      double d0[3], u[3];
       for (int k = 0; k < 3; k++) {
-        d0[k] = -h * nB[k];
+        d0[k] = -h * rec[REC_NB + k];
         u[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) - d0[k];
       }
       double *s = acc[b];
@@ -268,19 +264,37 @@ void FixFictitiousStress::compute_strain_and_stress()
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
     if (!(atom->mask[i] & groupbit)) continue;
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> S(acc[i]), M(acc[i] + 9);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(M, Eigen::EigenvaluesOnly);
-    const double lmin = es.eigenvalues()[0], lmax = es.eigenvalues()[2];
-    if (!(lmin > 0.0) || lmax > condmax * lmin) {
+    // M^-1 by cofactors; Frobenius condition number (an upper bound of the 2-norm one)
+    const double *S = acc[i], *M = acc[i] + 9;
+    double Mi[9];
+    Mi[0] = M[4] * M[8] - M[5] * M[7];
+    Mi[1] = M[2] * M[7] - M[1] * M[8];
+    Mi[2] = M[1] * M[5] - M[2] * M[4];
+    Mi[3] = M[5] * M[6] - M[3] * M[8];
+    Mi[4] = M[0] * M[8] - M[2] * M[6];
+    Mi[5] = M[2] * M[3] - M[0] * M[5];
+    Mi[6] = M[3] * M[7] - M[4] * M[6];
+    Mi[7] = M[1] * M[6] - M[0] * M[7];
+    Mi[8] = M[0] * M[4] - M[1] * M[3];
+    const double det = M[0] * Mi[0] + M[1] * Mi[3] + M[2] * Mi[6];
+    double nM = 0.0, nMi = 0.0;
+    for (int k = 0; k < 9; k++) {
+      nM += M[k] * M[k];
+      nMi += Mi[k] * Mi[k];
+    }
+    if (!(det > 0.0) || nM * nMi > condmax * condmax * det * det) {
       skipped++;
       continue;
     }
-    const Eigen::Matrix3d G = S * M.inverse();
-    const Eigen::Matrix3d eps = 0.5 * (G + G.transpose());
+    const double idet = 1.0 / det;
+    for (int k = 0; k < 9; k++) Mi[k] *= idet;
+    double G[9];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        G[3 * p + q] = S[3 * p] * Mi[q] + S[3 * p + 1] * Mi[3 + q] + S[3 * p + 2] * Mi[6 + q];
     double e[9], s[9];
     for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++) e[3 * p + q] = eps(p, q);
+      for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
     ti_stress(C, avec->axis[i], e, E_R, s);
     // to the lab frame: R s R^T
     const double *R = rot[i];

@@ -16,7 +16,8 @@
      q0                relative orientation q_A^* q_B at the reference state
      area, h           facet area (strength criteria), nucleus distance
      pA, pB            Voronoi nuclei relative to each centre, own body frame
-                       (the fictitious-stress strain estimator uses them)
+     nB                the facet normal (A -> B) in B's body frame
+                       (pA, pB, nB: for the fictitious-stress strain estimator)
    Kinematics are exact for large rigid rotations: the arms and the facet
    frame turn with the grains, and the relative rotation is measured from the
    reference relative orientation.
@@ -44,7 +45,8 @@ enum RecordIndex {
   REC_H = 22,
   REC_PA = 23,
   REC_PB = 26,
-  REC_SIZE = 29
+  REC_NB = 29,
+  REC_SIZE = 32
 };
 
 namespace rbsn {
@@ -159,6 +161,7 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
   for (int k = 0; k < 3; k++) {
     rec[REC_PA + k] = RA[k] * pa[0] + RA[3 + k] * pa[1] + RA[6 + k] * pa[2];
     rec[REC_PB + k] = RB[k] * pb[0] + RB[3 + k] * pb[1] + RB[6 + k] * pb[2];
+    rec[REC_NB + k] = RB[k] * n[0] + RB[3 + k] * n[1] + RB[6 + k] * n[2];
   }
 }
 

@@ -69,6 +69,8 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2):
             if ok:
                 load = int(g.ids[k])
     assert load is not None
+    kload = g.index[load]
+    patch = [np.array([g.verts[kload][v][:2] for v in vs]) for t, _, vs in g.faces[kload] if t == -6][0]
     with open(os.path.join(work, "groups.in"), "w") as f:
         for i in range(0, len(bottom), 500):
             f.write("group bottom id " + " ".join(map(str, bottom[i:i + 500])) + "\n")
@@ -118,7 +120,7 @@ write_dump all custom gbm.dump id x y z c_gs[1] c_gs[2] c_gs[3] c_gs[4] c_gs[5] 
     # convergence: the loaded grain's settlement over the last two thermo outputs
     uz = [float(l.split()[2]) for l in res.stdout.split("\n")
           if re.match(r"^\s+\d+\s+\S+\s+\S+$", l)]
-    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0,
+    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
 
 
@@ -135,8 +137,18 @@ def graded(n, lo, hi, focus, ratio):
     return (lo + hi - x)[::-1]
 
 
-def run_fem(work, theta, n=40):
-    """C3D8I (incompatible modes) on a rectilinear mesh graded towards the load point."""
+def inside(poly, p):
+    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+        if (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < 0:
+            return False
+    return True
+
+
+def run_fem(work, theta, n=40, patch=None):
+    """C3D8I (incompatible modes) on a rectilinear mesh graded towards the load point.
+    patch: polygon (x, y) of the loaded grain's top face; the load is then spread over the
+    top nodes inside it in proportion to their tributary areas (uniform pressure), the
+    load distribution the GBM applies; None: a single node."""
     os.makedirs(work, exist_ok=True)
     half = n // 2
     xs = np.concatenate([graded(half, -L / 2, 0.0, 0.0, 8.0)[:-1], graded(half, 0.0, L / 2, 0.0, 8.0)])
@@ -171,9 +183,22 @@ def run_fem(work, theta, n=40):
               "*ORIENTATION, NAME=OR1, SYSTEM=RECTANGULAR",
               f"{a[0]:.12g}, {a[1]:.12g}, {a[2]:.12g}, {b[0]}, {b[1]}, {b[2]}",
               "*SOLID SECTION, ELSET=EALL, MATERIAL=TI, ORIENTATION=OR1",
-              "*STEP", "*STATIC", "*BOUNDARY", "NBOT, 1, 3", "*CLOAD",
-              f"{nid(half, half, nz - 1)}, 3, {-P}", "*NODE FILE", "U", "*EL FILE", "S",
-              "*END STEP"]
+              "*STEP", "*STATIC", "*BOUNDARY", "NBOT, 1, 3", "*CLOAD"]
+    if patch is None:
+        lines.append(f"{nid(half, half, nz - 1)}, 3, {-P}")
+    else:
+        trib = np.zeros(nx)
+        trib[1:] += 0.5 * np.diff(xs)
+        trib[:-1] += 0.5 * np.diff(xs)
+        loads = {}
+        for j in range(nx):
+            for i in range(nx):
+                if inside(patch, (xs[i], xs[j])):
+                    loads[nid(i, j, nz - 1)] = trib[i] * trib[j]
+        tot = sum(loads.values())
+        assert len(loads) >= 4, "the FEM mesh is too coarse for the load patch"
+        lines += [f"{k}, 3, {-P * w / tot:.12g}" for k, w in loads.items()]
+    lines += ["*NODE FILE", "U", "*EL FILE", "S", "*END STEP"]
     with open(os.path.join(work, "pl.inp"), "w") as f:
         f.write("\n".join(lines) + "\n")
     t0 = time.time()
@@ -233,6 +258,8 @@ def compare(gbm, fem, theta, png=None):
     pts = np.column_stack([x[sel], y[sel], z[sel]])
     s3_fem = sigma3(fem_at(fem, pts))
     err = np.sqrt(np.sum((s3_gbm[sel] - s3_fem) ** 2) / np.sum(s3_fem ** 2))
+    far = r_load[sel] > 0.2 * L    # a fixed physical zone: beyond 20 mm of the load
+    err_far = np.sqrt(np.sum((s3_gbm[sel][far] - s3_fem[far]) ** 2) / np.sum(s3_fem[far] ** 2))
     if png:
         import matplotlib
         matplotlib.use("Agg")
@@ -263,7 +290,7 @@ def compare(gbm, fem, theta, png=None):
                      f"{len(rows)} grains")
         fig.savefig(png, dpi=110)
         plt.close(fig)
-    return err, int(sel.sum())
+    return err, err_far, int(sel.sum())
 
 
 def main():
@@ -274,6 +301,7 @@ def main():
     ap.add_argument("--grains", type=int, default=10000)
     ap.add_argument("--theta", type=float, default=0.0)
     ap.add_argument("--fem-n", type=int, default=40)
+    ap.add_argument("--fem-load", choices=["patch", "point"], default="patch")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
@@ -281,15 +309,15 @@ def main():
     cases = [(args.grains, args.theta)] if args.mode == "one" else \
         [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
     results = []
-    fems = {}
     for n, t in cases:
-        if t not in fems:
-            fems[t] = run_fem(os.path.join(out, f"fem_t{int(t)}"), t, args.fem_n)
         gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t)
+        fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
+                      gbm["patch"] if args.fem_load == "patch" else None)
         png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
-        err, npts = compare(gbm, fems[t], t, png)
-        r = dict(theta=t, grains=n, err=err, points=npts, gbm_time=gbm["gbm_time"],
-                 fem_time=fems[t]["fem_time"], converged=gbm["converged"])
+        err, err_far, npts = compare(gbm, fem, t, png)
+        r = dict(theta=t, grains=n, err=err, err_beyond_20mm=err_far, points=npts,
+                 gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"], fem_load=args.fem_load,
+                 converged=gbm["converged"])
         print(json.dumps(r), flush=True)
         results.append(r)
     with open(os.path.join(out, "results.json"), "w") as f:
