@@ -1,0 +1,123 @@
+// Transversely isotropic elasticity (src/LDEM/ldem_ti.h): closed-form stiffness against the
+// inverted compliance, the coordinate-free form at any orientation against a rotated
+// tensor, positive-definiteness checks, the apparent modulus against the brief's table.
+#include "ldem_ti.h"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace LDEM;
+
+namespace {
+const TIConstants PL = {30e9, 70e9, 20e9, 0.2, 0.3};       // the paper's point-load material
+const TIConstants ASAN = {54.4e9, 68.3e9, 17.1e9, 0.2, 0.3};
+
+// Voigt (11 22 33 23 31 12, engineering shear) stiffness in the material frame
+Eigen::Matrix<double, 6, 6> voigt_stiffness(const TIConstants &c)
+{
+  Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
+  const double G23 = c.E2 / (2 * (1 + c.nu23));
+  S(0, 0) = 1 / c.E1;
+  S(1, 1) = S(2, 2) = 1 / c.E2;
+  S(0, 1) = S(1, 0) = S(0, 2) = S(2, 0) = -c.nu12 / c.E1;
+  S(1, 2) = S(2, 1) = -c.nu23 / c.E2;
+  S(3, 3) = 1 / G23;
+  S(4, 4) = S(5, 5) = 1 / c.G12;
+  return S.inverse();
+}
+}    // namespace
+
+TEST(TIElasticity, ClosedFormMatchesInvertedCompliance)
+{
+  for (const TIConstants &c : {PL, ASAN}) {
+    const TIStiffness k = ti_stiffness(c);
+    const auto C = voigt_stiffness(c);
+    EXPECT_NEAR(k.C11, C(0, 0), 1e-6 * C(0, 0));
+    EXPECT_NEAR(k.C12, C(0, 1), 1e-6 * C(0, 0));
+    EXPECT_NEAR(k.C22, C(1, 1), 1e-6 * C(0, 0));
+    EXPECT_NEAR(k.C23, C(1, 2), 1e-6 * C(0, 0));
+    EXPECT_NEAR(k.G23, C(3, 3), 1e-6 * C(0, 0));
+  }
+  // the brief's numbers (GPa) for the point-load material
+  const TIStiffness k = ti_stiffness(PL);
+  EXPECT_NEAR(k.C11 / 1e9, 40.909, 1e-3);
+  EXPECT_NEAR(k.C12 / 1e9, 27.273, 1e-3);
+  EXPECT_NEAR(k.C22 / 1e9, 95.105, 1e-3);
+  EXPECT_NEAR(k.C23 / 1e9, 41.259, 1e-3);
+  EXPECT_NEAR(ti_max_longitudinal(k) / 1e9, 95.105, 1e-3);
+  EXPECT_NEAR(ti_max_longitudinal(ti_stiffness(ASAN)) / 1e9, 83.228, 1e-3);
+}
+
+TEST(TIElasticity, CoordinateFreeFormAtAnyOrientation)
+{
+  const TIConstants c = PL;
+  const TIStiffness k = ti_stiffness(c);
+  const auto Cv = voigt_stiffness(c);
+  const int vi[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
+  for (double deg : {0.0, 17.0, 30.0, 60.0, 90.0, 133.0}) {
+    const double th = deg * M_PI / 180.0;
+    const Eigen::Vector3d a(std::sin(th) * std::cos(0.7), std::sin(th) * std::sin(0.7), std::cos(th));
+    // material frame: e1 = a
+    Eigen::Vector3d t = a.cross(std::fabs(a[0]) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
+    Eigen::Matrix3d Q;
+    Q.col(0) = a;
+    Q.col(1) = t;
+    Q.col(2) = a.cross(t);
+    Eigen::Matrix3d eps;
+    eps << 1e-4, 2e-5, -3e-5, 2e-5, -5e-5, 4e-5, -3e-5, 4e-5, 7e-5;
+    // reference: sigma' = C' : eps' in the material frame, rotated back
+    const Eigen::Matrix3d em = Q.transpose() * eps * Q;
+    Eigen::Matrix3d sm = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) {
+            // Voigt with engineering shear: summing e_pq and e_qp gives the 2 e_pq of gamma
+            sm(i, j) += Cv(vi[i][j], vi[p][q]) * em(p, q);
+          }
+    const Eigen::Matrix3d want = Q * sm * Q.transpose();
+    double e[9], s[9];
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) e[3 * i + j] = eps(i, j);
+    ti_stress(k, a.data(), e, 0.0, s);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) EXPECT_NEAR(s[3 * i + j], want(i, j), 1e-9 * want.norm()) << deg;
+    // with a lattice part: sigma_f = C:eps - E_R eps
+    ti_stress(k, a.data(), e, 45e9, s);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        EXPECT_NEAR(s[3 * i + j], want(i, j) - 45e9 * eps(i, j), 1e-9 * want.norm());
+  }
+}
+
+TEST(TIElasticity, PositiveDefinitenessChecks)
+{
+  EXPECT_EQ(ti_check(PL), "");
+  EXPECT_EQ(ti_check(ASAN), "");
+  TIConstants c = PL;
+  c.nu12 = 0.6;    // limit sqrt((1 - 0.3) 30 / 140) = 0.387
+  EXPECT_NE(ti_check(c).find("1 - nu23 - 2 nu12^2 E2/E1"), std::string::npos);
+  c = PL;
+  c.nu23 = 1.0;
+  EXPECT_NE(ti_check(c).find("nu23"), std::string::npos);
+  c = PL;
+  c.G12 = -1.0;
+  EXPECT_NE(ti_check(c).find("G12"), std::string::npos);
+  c = PL;
+  c.nu12 = 0.98 * std::sqrt(0.7 * 30.0 / 140.0);
+  EXPECT_EQ(ti_check(c), "");
+  EXPECT_NEAR(ti_nu12_fraction(c), 0.98, 1e-12);
+  // the smallest eigenvalue of the Voigt stiffness is positive exactly when the check passes
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(voigt_stiffness(c));
+  EXPECT_GT(es.eigenvalues()[0], 0.0);
+}
+
+TEST(TIElasticity, ApparentModulusTable)
+{
+  // physics brief 4.4, Asan gneiss, beta from the normal in 15-degree steps (GPa)
+  const double want[7] = {54.40, 51.91, 47.98, 47.53, 52.71, 62.41, 68.30};
+  for (int i = 0; i < 7; i++)
+    EXPECT_NEAR(ti_apparent_modulus(ASAN, i * 15.0 * M_PI / 180.0) / 1e9, want[i], 0.006);
+}
