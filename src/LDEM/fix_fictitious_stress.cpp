@@ -420,18 +420,8 @@ void FixFictitiousStress::grain_stress_tally(double **S)
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     facet_force(n, a, b, F, pm);
-    for (int side = 0; side < 2; side++) {
-      const int i = side ? b : a;
-      if (!newton && i >= nlocal) continue;
-      const double sg = side ? -1.0 : 1.0;
-      const double l[3] = {pm[0] - x[i][0], pm[1] - x[i][1], pm[2] - x[i][2]};
-      S[i][0] += sg * F[0] * l[0];
-      S[i][1] += sg * F[1] * l[1];
-      S[i][2] += sg * F[2] * l[2];
-      S[i][3] += sg * 0.5 * (F[0] * l[1] + F[1] * l[0]);
-      S[i][4] += sg * 0.5 * (F[0] * l[2] + F[2] * l[0]);
-      S[i][5] += sg * 0.5 * (F[1] * l[2] + F[2] * l[1]);
-    }
+    if (newton || a < nlocal) rbsn::love_weber_tally(S[a], 1.0, F, pm, x[a]);
+    if (newton || b < nlocal) rbsn::love_weber_tally(S[b], -1.0, F, pm, x[b]);
   }
 }
 

@@ -70,6 +70,20 @@ namespace rbsn {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
   }
 
+  // Love-Weber sum of one grain: S += sign sym(F (x) (p - x)), S = xx yy zz xy xz yz,
+  // for a force sign*F acting on the grain at point p (x: the grain's centre)
+  inline void love_weber_tally(double *S, double sign, const double *F, const double *p,
+                               const double *x)
+  {
+    const double l[3] = {p[0] - x[0], p[1] - x[1], p[2] - x[2]};
+    S[0] += sign * F[0] * l[0];
+    S[1] += sign * F[1] * l[1];
+    S[2] += sign * F[2] * l[2];
+    S[3] += sign * 0.5 * (F[0] * l[1] + F[1] * l[0]);
+    S[4] += sign * 0.5 * (F[0] * l[2] + F[2] * l[0]);
+    S[5] += sign * 0.5 * (F[1] * l[2] + F[2] * l[1]);
+  }
+
   // rotation matrix (row-major) of a unit quaternion (w, x, y, z)
   inline void quat_to_mat(const double *q, double *R)
   {

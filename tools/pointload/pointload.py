@@ -14,7 +14,8 @@ negative) at the GBM grain centroids within half a grain size of the mid-plane, 
 the FEM stress interpolated there, excluding 2 grain sizes around the load and 1 at the
 faces: relative L2 error.
 
-    pointload.py all --build build --out doc/figures     # 3 orientations x 3 resolutions
+    pointload.py all --build build --out build/pointload --figures doc/figures
+                                                  # 3 orientations x 3 resolutions
     pointload.py one --build build --grains 10000 --theta 60 --out DIR
 """
 import argparse
@@ -300,8 +301,10 @@ def main():
     ap.add_argument("--out", default="pointload_out")
     ap.add_argument("--grains", type=int, default=10000)
     ap.add_argument("--theta", type=float, default=0.0)
-    ap.add_argument("--fem-n", type=int, default=40)
+    ap.add_argument("--fem-n", type=int, default=30)
     ap.add_argument("--fem-load", choices=["patch", "point"], default="patch")
+    ap.add_argument("--figures", default=None,
+                    help="copy the PNGs and results.json here (e.g. doc/figures)")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
@@ -322,6 +325,11 @@ def main():
         results.append(r)
     with open(os.path.join(out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
+    if args.figures:
+        os.makedirs(args.figures, exist_ok=True)
+        shutil.copy(os.path.join(out, "results.json"), os.path.join(args.figures, "pointload_results.json"))
+        for n, t in cases:
+            shutil.copy(os.path.join(out, f"pointload_theta{int(t)}_n{n}.png"), args.figures)
 
 
 if __name__ == "__main__":

@@ -225,3 +225,34 @@ def expm_skew(W):
         return np.eye(3)
     K = W / th
     return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
+
+
+# ---------------------------------------------------------------------------
+# driving LAMMPS through its Python module (one process)
+
+
+def open_lammps(workdir, head, data, setup):
+    """A LAMMPS instance (Python module) that ran head, read_data of data, then setup."""
+    from lammps import lammps
+    cwd = os.getcwd()
+    os.chdir(workdir)
+    try:
+        lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        lmp.commands_string(head + READ_DATA.format(file=str(data)) + "\n" + setup)
+    finally:
+        os.chdir(cwd)
+    return lmp
+
+
+def impose(lmp, grains, F, Q, N=None):
+    """Move every grain rigidly so that its nucleus follows x -> F x, rotating it by Q."""
+    if N is None:
+        N = grains.nuclei()
+    qQ = rot_quat(Q)
+    ids = lmp.numpy.extract_atom("id")
+    x = lmp.numpy.extract_atom("x")
+    quat = lmp.numpy.extract_atom("quat")
+    for k in range(lmp.extract_global("nlocal")):
+        g = grains.index[int(ids[k])]
+        x[k][:] = F @ N[g] + Q @ (grains.x[g] - N[g])
+        quat[k][:] = quat_mul(qQ, grains.quat[g])

@@ -8,7 +8,8 @@ import os
 import numpy as np
 import pytest
 
-from ldemtest import READ_DATA, Grains, expm_skew, quat_mul, rot_quat, run_lammps, run_voronoi
+import ldemtest
+from ldemtest import READ_DATA, Grains, expm_skew, run_lammps, run_voronoi
 
 HEAD = """units si
 atom_style grain
@@ -59,31 +60,17 @@ def fix_line(mat, axis, extra=""):
 
 
 def open_lammps(workdir, data, E_R, fixcmd):
-    from lammps import lammps
-    cwd = os.getcwd()
-    os.chdir(workdir)
-    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    lmp.commands_string(HEAD + READ_DATA.format(file=str(data)) + f"""
-bond_style rbsn/aniso
+    return ldemtest.open_lammps(workdir, HEAD, data, f"""bond_style rbsn/aniso
 bond_coeff * {E_R}
 {fixcmd}
 compute gs all grain-stress
 fix 1 all nve/grain
 run 0 post no
 """)
-    os.chdir(cwd)
-    return lmp
 
 
 def impose(lmp, grains, N, F, Q):
-    qQ = rot_quat(Q)
-    ids = lmp.numpy.extract_atom("id")
-    x = lmp.numpy.extract_atom("x")
-    quat = lmp.numpy.extract_atom("quat")
-    for k in range(lmp.extract_global("nlocal")):
-        g = grains.index[int(ids[k])]
-        x[k][:] = F @ N[g] + Q @ (grains.x[g] - N[g])
-        quat[k][:] = quat_mul(qQ, grains.quat[g])
+    ldemtest.impose(lmp, grains, F, Q, N)
 
 
 @pytest.mark.parametrize("force", ["average", "lever"])

@@ -10,8 +10,8 @@ import shutil
 import numpy as np
 import pytest
 
-from ldemtest import (READ_DATA, Grains, expm_skew, quat_mul, rot_quat, run_lammps,
-                      run_voronoi)
+import ldemtest
+from ldemtest import READ_DATA, Grains, expm_skew, run_lammps, run_voronoi
 
 HEAD = """units si
 atom_style grain
@@ -31,19 +31,12 @@ def box(tmp_path_factory):
 
 
 def open_lammps(workdir, data, E=50e9, alpha=1.0, extra=""):
-    from lammps import lammps
-    cwd = os.getcwd()
-    os.chdir(workdir)
-    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    lmp.commands_string(HEAD + READ_DATA.format(file=str(data)) + f"""
-bond_style rbsn/aniso
+    return ldemtest.open_lammps(workdir, HEAD, data, f"""bond_style rbsn/aniso
 bond_coeff * {E} alpha {alpha}
 compute gs all grain-stress
 fix 1 all nve/grain
 run 0 post no
 """ + extra)
-    os.chdir(cwd)
-    return lmp
 
 
 def per_id(lmp, name, cols):
@@ -56,17 +49,7 @@ def per_id(lmp, name, cols):
     return out
 
 
-def impose(lmp, grains, F, Q):
-    """Move every grain rigidly so that its nucleus follows x -> F x, rotating it by Q."""
-    N = grains.nuclei()
-    qQ = rot_quat(Q)
-    ids = lmp.numpy.extract_atom("id")
-    x = lmp.numpy.extract_atom("x")
-    quat = lmp.numpy.extract_atom("quat")
-    for k in range(lmp.extract_global("nlocal")):
-        g = grains.index[int(ids[k])]
-        x[k][:] = F @ N[g] + Q @ (grains.x[g] - N[g])
-        quat[k][:] = quat_mul(qQ, grains.quat[g])
+impose = ldemtest.impose
 
 
 def test_patch_test(box, tmp_path):
