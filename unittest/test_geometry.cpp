@@ -421,3 +421,18 @@ TEST(Geometry, PrincipalAxesQuaternionRoundTrip)
   EXPECT_NEAR(q[0], 1.0, 1e-15);
   EXPECT_NEAR(std::abs(q[1]) + std::abs(q[2]) + std::abs(q[3]), 0.0, 1e-15);
 }
+
+TEST(Geometry, NucleusFromFaces)
+{
+  // a cell whose faces lie at known distances from a point p: h_f = 2 dist(p, plane f)
+  ConvexPolyhedron P = ConvexPolyhedron::box(Vec3(-1, -2, -0.5), Vec3(2, 1, 1.5));
+  P.clip(Vec3(1, 1, 1).normalized(), 1.2, 7, 1e-12);
+  const Vec3 p(0.3, -0.4, 0.2);
+  std::vector<double> h;
+  for (int f = 0; f < (int) P.faces.size(); f++) {
+    const FacetProperties fp = P.facet(f);
+    h.push_back(2.0 * fp.normal.dot(fp.centroid - p));
+  }
+  const Vec3 n = nucleus_from_faces(P, h);
+  EXPECT_LT((n - p).norm(), 1e-13);
+}

@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+EXAMPLE = os.path.join(HERE, "..", "..", "examples", "point_load")
 sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
 
 L = 0.1
@@ -76,40 +77,13 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2):
         for i in range(0, len(bottom), 500):
             f.write("group bottom id " + " ".join(map(str, bottom[i:i + 500])) + "\n")
         f.write(f"group loaded id {load}\n")
-    th = np.radians(theta)
-    a = (np.cos(th), 0.0, np.sin(th))
     size = (L ** 3 / grains) ** (1 / 3)
-    script = f"""units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify cutoff {2.5 * size}
-special_bonds lj 0 1 1 coul 0 1 1
-read_data pl.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
-bond_style rbsn/aniso
-bond_coeff * {MAT['E1']}
-fix fs all fictitious-stress {MAT['E1']} {MAT['E2']} {MAT['G12']} {MAT['nu12']} {MAT['nu23']} axis {a[0]} {a[1]} {a[2]}
-include groups.in
-group mobile subtract all bottom
-compute dt all grain/timestep
-compute gs all grain-stress
-thermo_style custom step ke c_dt
-run 0 post no
-variable dt equal 0.4*c_dt
-timestep ${{dt}}
-fix 1 mobile nve/grain
-fix load loaded addforce 0 0 {-P}
-fix damp mobile damping/cundall 0.7 0.7
-variable uz equal z[{load}]
-thermo 2000
-thermo_style custom step ke v_uz
-thermo_modify format float %.12g
-run {int(15 * L / size) * 40}
-write_dump all custom gbm.dump id x y z c_gs[1] c_gs[2] c_gs[3] c_gs[4] c_gs[5] c_gs[6] c_gs[9] modify sort id format float %.12g
-"""
-    with open(os.path.join(work, "in.pointload"), "w") as f:
-        f.write(script)
-    cmd = [f"{build}/lmp", "-in", "in.pointload", "-log", "log.lammps"]
+    nsteps = int(15 * L / size) * 40
+    cmd = [f"{build}/lmp", "-in", os.path.join(EXAMPLE, "in.point_load"), "-log", "log.lammps",
+           "-var", "data", "pl.data", "-var", "groups", "groups.in", "-var", "theta", str(theta),
+           "-var", "size", str(size), "-var", "nsteps", str(nsteps), "-var", "P", str(P)]
+    for k, v in MAT.items():
+        cmd += ["-var", k, str(v)]
     if nprocs > 1:
         cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
     t1 = time.time()
@@ -118,9 +92,10 @@ write_dump all custom gbm.dump id x y z c_gs[1] c_gs[2] c_gs[3] c_gs[4] c_gs[5] 
         raise SystemExit(res.stdout[-3000:] + res.stderr[-3000:])
     t2 = time.time()
     rows = np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9)
-    # convergence: the loaded grain's settlement over the last two thermo outputs
-    uz = [float(l.split()[2]) for l in res.stdout.split("\n")
-          if re.match(r"^\s+\d+\s+\S+\s+\S+$", l)]
+    # convergence: the loaded grain's height over the last two thermo outputs of the
+    # relaxation, relative to its total settlement
+    text = res.stdout.split("v_uz")[-1]
+    uz = [float(l.split()[2]) for l in text.split("\n") if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
     return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
 
