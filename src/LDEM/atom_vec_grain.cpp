@@ -65,7 +65,6 @@ AtomVecGrain::AtomVecGrain(LAMMPS *_lmp) : AtomVec(_lmp)
 
   bond_per_atom = 0;
   bond_negative = nullptr;
-  base_exchange_size = 0;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -91,7 +91,6 @@ class AtomVecGrain : virtual public AtomVec {
   int any_bond_negative;
   int bond_per_atom;
   int *bond_negative;
-  int base_exchange_size;
 
   void register_field(const char *, void *, int, int);
   static int pack_shape(const Shape &, double *);

@@ -25,8 +25,6 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-enum { COMM_ACC = 0, COMM_SF = 1 };
-
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
      axis ax ay az           isotropy-plane normal for all grains (lab frame)
@@ -36,7 +34,7 @@ enum { COMM_ACC = 0, COMM_SF = 1 };
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), consistent(0), condmax(1e8), nmax(0), acc(nullptr),
-    sf(nullptr), nskipped(0), comm_mode(COMM_ACC), avec(nullptr), bond(nullptr)
+    sf(nullptr), nskipped(0), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -256,8 +254,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     }
   }
   if (newton) {
-    comm_mode = COMM_ACC;
-    comm->reverse_comm(this);
+    comm->reverse_comm(this);    // acc: 18 values per grain
   }
 
   bigint skipped = 0;
@@ -313,8 +310,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     sf[i][5] = sl[5];
   }
   MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  comm_mode = COMM_SF;
-  comm->forward_comm(this);
+  comm->forward_comm(this);    // sf: 6 values per grain
 }
 
 /* ----------------------------------------------------------------------

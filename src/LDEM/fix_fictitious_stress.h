@@ -36,7 +36,6 @@ class FixFictitiousStress : public Fix {
   void init() override;
   void setup_pre_reverse(int, int) override;
   void pre_reverse(int, int) override;
-  void min_setup(int) override {}
   double compute_scalar() override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
@@ -59,7 +58,6 @@ class FixFictitiousStress : public Fix {
   double **acc;       // per grain: S (9) and M (9) sums of the estimator
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
   bigint nskipped;    // grains without a usable strain estimate (last step)
-  int comm_mode;
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 
