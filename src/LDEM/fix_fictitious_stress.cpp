@@ -204,6 +204,7 @@ void FixFictitiousStress::compute_strain_and_stress()
   double **x = atom->x;
   tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
@@ -213,6 +214,7 @@ void FixFictitiousStress::compute_strain_and_stress()
 
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
+    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     const double *rec = bondstore[n];
@@ -362,12 +364,14 @@ template <int NEWTON, int CONSISTENT, int VFLAG> void FixFictitiousStress::apply
   double **torque = atom->torque;
   tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   double F[3], pm[3], l[3], c[3];
 
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
+    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     facet_force(n, a, b, F, pm);
@@ -407,12 +411,14 @@ void FixFictitiousStress::grain_stress_tally(double **S)
   tagint *tag = atom->tag;
   double **x = atom->x;
   int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   const int newton = force->newton_bond;
   double F[3], pm[3];
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
+    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     facet_force(n, a, b, F, pm);

@@ -165,13 +165,5 @@ def test_parallel(box, tmp_path):
             assert df <= (1e-13 if nprocs == 1 else 1e-9), (nprocs, newton, df)
     finally:
         test_rbsn.DYN = orig
-    same = """read_restart f1on.restart
-comm_modify cutoff 0.02
-""" + fixcmd + """run 0 post no
-write_dump all custom {f} id fx fy fz tqx tqy tqz modify sort id format float %.17g
-"""
-    r1 = run_lammps(same.format(f="s1.dump"), tmp_path, nprocs=1)
-    r2 = run_lammps(same.format(f="s2.dump"), tmp_path, nprocs=2)
-    assert r1.returncode == 0 and r2.returncode == 0, r2.output[-2000:]
-    a, b = np.loadtxt(tmp_path / "s1.dump", skiprows=9), np.loadtxt(tmp_path / "s2.dump", skiprows=9)
+    a, b = test_rbsn.same_state_forces(tmp_path, "f1on.restart", fixcmd)
     assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-13 * fscale

@@ -293,17 +293,24 @@ def test_parallel_and_newton(box, tmp_path):
         limit = 0.0 if nprocs == 1 else 1e-9
         assert df <= limit and dt <= limit, (nprocs, newton, df, dt)
     # one state, evaluated on 1 and 2 ranks
-    same = """read_restart f1on.restart
-comm_modify cutoff 0.02
-run 0 post no
-write_dump all custom {f} id fx fy fz tqx tqy tqz modify sort id format float %.17g
-"""
-    r1 = run_lammps(same.format(f="s1.dump"), tmp_path, nprocs=1)
-    r2 = run_lammps(same.format(f="s2.dump"), tmp_path, nprocs=2)
-    assert r1.returncode == 0 and r2.returncode == 0, r2.output[-2000:]
-    a, b = np.loadtxt(tmp_path / "s1.dump", skiprows=9), np.loadtxt(tmp_path / "s2.dump", skiprows=9)
+    a, b = same_state_forces(tmp_path, "f1on.restart")
     assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-13 * fscale
     assert np.abs(a[:, 4:7] - b[:, 4:7]).max() < 1e-13 * tscale
+
+
+def same_state_forces(workdir, restart, extra=""):
+    """Forces and torques (dump rows id fx fy fz tqx tqy tqz) of the state in a restart
+    file, evaluated on 1 and on 2 ranks; extra: commands to re-specify (fixes)."""
+    same = f"""read_restart {restart}
+comm_modify cutoff 0.02
+{extra}run 0 post no
+write_dump all custom {{f}} id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+    r1 = run_lammps(same.format(f="s1.dump"), workdir, nprocs=1)
+    r2 = run_lammps(same.format(f="s2.dump"), workdir, nprocs=2)
+    assert r1.returncode == 0 and r2.returncode == 0, r2.output[-2000:]
+    return (np.loadtxt(workdir / "s1.dump", skiprows=9),
+            np.loadtxt(workdir / "s2.dump", skiprows=9))
 
 
 def test_restart_continues_the_same_trajectory(box, tmp_path):
