@@ -11,11 +11,15 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_bond_history.h"
+#include "fix_store_local.h"
 #include "force.h"
+#include "math_const.h"
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
+#include "update.h"
 
+#include "ldem_fracture.h"
 #include "ldem_polyhedron.h"
 #include "ldem_rbsn.h"
 
@@ -23,13 +27,17 @@
 #include <cstring>
 
 using namespace LAMMPS_NS;
+using MathConst::MY_PI;
 using namespace LDEM;
 
 /* ---------------------------------------------------------------------- */
 
 BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
-    Bond(_lmp), E(nullptr), alpha(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr),
-    id_fix_history(nullptr), r0_max_estimate(0.0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr)
+    Bond(_lmp), E(nullptr), alpha(nullptr), breakable(nullptr), strength(nullptr),
+    contact(nullptr), fracture_on(0), defer_groupbit(0), bstate(nullptr),
+    fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
+    r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
+    fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0)
 {
   writedata = 1;
   comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
@@ -49,14 +57,21 @@ BondRBSNAniso::~BondRBSNAniso()
     if (fix_bond_history && modify->get_fix_by_id(id_fix_history))
       modify->delete_fix(id_fix_history);
   }
+  if (id_fix_store_local && modify->nfix && modify->get_fix_by_id(id_fix_store_local))
+    modify->delete_fix(id_fix_store_local);
   delete[] id_fix_dummy;
   delete[] id_fix_history;
+  delete[] id_fix_store_local;
   memory->destroy(rotmat);
   memory->destroy(commbuf);
+  memory->destroy(bstate);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(E);
     memory->destroy(alpha);
+    memory->destroy(breakable);
+    memory->destroy(strength);
+    memory->destroy(contact);
   }
 }
 
@@ -69,18 +84,58 @@ void BondRBSNAniso::allocate()
   memory->create(E, np1, "bond:E");
   memory->create(alpha, np1, "bond:alpha");
   memory->create(setflag, np1, "bond:setflag");
-  for (int i = 1; i < np1; i++) setflag[i] = 0;
+  memory->create(breakable, np1, "bond:breakable");
+  memory->create(strength, np1, "bond:strength");
+  memory->create(contact, np1, "bond:contact");
+  for (int i = 0; i < np1; i++) {
+    setflag[i] = 0;
+    breakable[i] = 0;
+    strength[i] = {0.0, 0.0, 0.0};
+    contact[i] = {0.0, 0.0, 0.0};
+  }
 }
 
 /* ---------------------------------------------------------------------- */
 
-void BondRBSNAniso::settings(int narg, char ** /*arg*/)
+/* ----------------------------------------------------------------------
+   bond_style rbsn/aniso [store/local fixID N]
+     store/local: every rupture (step, ID1, ID2, mode, x, y, z of the facet)
+     goes to a fix STORE/LOCAL with this ID, for dump local every N steps
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::settings(int narg, char **arg)
 {
-  if (narg != 0) error->all(FLERR, "Illegal bond_style rbsn/aniso command: it takes no arguments");
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "store/local") == 0) {
+      if (iarg + 3 > narg) utils::missing_cmd_args(FLERR, "bond_style rbsn/aniso store/local", error);
+      delete[] id_fix_store_local;
+      id_fix_store_local = utils::strdup(arg[iarg + 1]);
+      store_local_freq = utils::inumeric(FLERR, arg[iarg + 2], false, lmp);
+      if (store_local_freq <= 0)
+        error->all(FLERR, "bond_style rbsn/aniso store/local: N = {} must be positive",
+                   store_local_freq);
+      iarg += 3;
+    } else
+      error->all(FLERR, "Unknown bond_style rbsn/aniso keyword {} (known: store/local)", arg[iarg]);
+  }
+  if (id_fix_store_local) {
+    auto ifix = modify->get_fix_by_id(id_fix_store_local);
+    if (!ifix)
+      ifix = modify->add_fix(
+          fmt::format("{} all STORE/LOCAL {} 7", id_fix_store_local, store_local_freq));
+    fix_store_local = dynamic_cast<FixStoreLocal *>(ifix);
+    if (!fix_store_local)
+      error->all(FLERR, "bond_style rbsn/aniso store/local: fix {} exists and is not a "
+                 "STORE/LOCAL fix", id_fix_store_local);
+  }
 }
 
 /* ----------------------------------------------------------------------
-   bond_coeff T E_R [alpha A]
+   bond_coeff T E_R [alpha A] [sigma_t S] [c C] [phi PHI] [kc K] [kt K] [phi_r PHI]
+   strengths (Eq. 1 and 2) make the type breakable; a broken facet is a
+   frictional contact with normal stiffness kc, tangential kt (default kc)
+   and the residual friction angle phi_r (degrees)
 ------------------------------------------------------------------------- */
 
 void BondRBSNAniso::coeff(int narg, char **arg)
@@ -92,21 +147,65 @@ void BondRBSNAniso::coeff(int narg, char **arg)
   const double E_one = utils::numeric(FLERR, arg[1], false, lmp);
   if (!(E_one > 0.0)) error->all(FLERR, "bond_coeff rbsn/aniso: E_R = {} must be positive", E_one);
   double alpha_one = 1.0;
+  double sigma_t = -1.0, cohesion = -1.0, phi = 0.0, kc = -1.0, kt = -1.0, phi_r = -1.0;
   int iarg = 2;
+  auto value = [&](const char *name, double lo) {
+    if (iarg + 1 >= narg)
+      utils::missing_cmd_args(FLERR, std::string("bond_coeff rbsn/aniso ") + name, error);
+    const double v = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    if (!(v >= lo) || !std::isfinite(v))
+      error->all(FLERR, "bond_coeff rbsn/aniso: {} = {} must be a finite number >= {}", name, v,
+                 lo);
+    iarg += 2;
+    return v;
+  };
   while (iarg < narg) {
-    if (strcmp(arg[iarg], "alpha") == 0) {
-      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "bond_coeff rbsn/aniso alpha", error);
-      alpha_one = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (!(alpha_one >= 0.0))
-        error->all(FLERR, "bond_coeff rbsn/aniso: alpha = {} must be >= 0", alpha_one);
-      iarg += 2;
-    } else
-      error->all(FLERR, "Unknown bond_coeff rbsn/aniso keyword {}", arg[iarg]);
+    if (strcmp(arg[iarg], "alpha") == 0)
+      alpha_one = value("alpha", 0.0);
+    else if (strcmp(arg[iarg], "sigma_t") == 0)
+      sigma_t = value("sigma_t", 0.0);
+    else if (strcmp(arg[iarg], "c") == 0)
+      cohesion = value("c", 0.0);
+    else if (strcmp(arg[iarg], "phi") == 0)
+      phi = value("phi", 0.0);
+    else if (strcmp(arg[iarg], "kc") == 0)
+      kc = value("kc", 0.0);
+    else if (strcmp(arg[iarg], "kt") == 0)
+      kt = value("kt", 0.0);
+    else if (strcmp(arg[iarg], "phi_r") == 0)
+      phi_r = value("phi_r", 0.0);
+    else
+      error->all(FLERR,
+                 "Unknown bond_coeff rbsn/aniso keyword {} (known: alpha sigma_t c phi kc kt "
+                 "phi_r)", arg[iarg]);
   }
+  const bool breaks = sigma_t >= 0.0 || cohesion >= 0.0;
+  if (breaks) {
+    if (sigma_t < 0.0 || cohesion < 0.0)
+      error->all(FLERR, "bond_coeff rbsn/aniso: a breakable bond type needs both sigma_t "
+                 "(Eq. 1) and c (Eq. 2)");
+    if (!(kc > 0.0) || phi_r < 0.0)
+      error->all(FLERR, "bond_coeff rbsn/aniso: a breakable bond type needs the contact of its "
+                 "broken facets: kc (normal stiffness, force/length, > 0) and phi_r (residual "
+                 "friction angle, degrees)");
+    if (phi >= 90.0 || phi_r >= 90.0)
+      error->all(FLERR, "bond_coeff rbsn/aniso: friction angles phi = {} and phi_r = {} must be "
+                 "below 90 degrees", phi, phi_r);
+  } else if (kc >= 0.0 || kt >= 0.0 || phi_r >= 0.0 || phi != 0.0)
+    error->all(FLERR, "bond_coeff rbsn/aniso: phi, kc, kt and phi_r only apply to a breakable "
+               "bond type (give sigma_t and c)");
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     E[i] = E_one;
     alpha[i] = alpha_one;
+    breakable[i] = breaks ? 1 : 0;
+    if (breaks) {
+      strength[i] = {sigma_t, cohesion, tan(phi * MY_PI / 180.0)};
+      contact[i] = {kc, kt >= 0.0 ? kt : kc, tan(phi_r * MY_PI / 180.0)};
+    } else {
+      strength[i] = {0.0, 0.0, 0.0};
+      contact[i] = {0.0, 0.0, 0.0};
+    }
     setflag[i] = 1;
     count++;
   }
@@ -119,14 +218,25 @@ void BondRBSNAniso::init_style()
 {
   if (!dynamic_cast<AtomVecGrain *>(atom->style_match("grain")))
     error->all(FLERR, "Bond style rbsn/aniso requires atom_style grain");
+  fracture_on = 0;
+  for (int t = 1; t <= atom->nbondtypes; t++)
+    if (breakable[t]) fracture_on = 1;
+  // the records change only where bonds break (state and contact history)
   if (!fix_bond_history) {
+    history_updates = fracture_on;
     auto newfix = modify->replace_fix(
-        id_fix_dummy, fmt::format("{} all BOND_HISTORY 0 {}", id_fix_history, (int) REC_SIZE), 1);
+        id_fix_dummy,
+        fmt::format("{} all BOND_HISTORY {} {}", id_fix_history, history_updates, (int) REC_SIZE),
+        1);
     fix_bond_history = dynamic_cast<FixBondHistory *>(newfix);
     delete[] id_fix_dummy;
     id_fix_dummy = nullptr;
-  }
+  } else if (fracture_on && !history_updates)
+    error->all(FLERR, "Bond style rbsn/aniso: bond types became breakable after the first run; "
+               "give the strengths (bond_coeff sigma_t c ...) before the first run");
   fix_bond_history->setflag = setflag;
+  // set again by fix fictitious-stress in its init(), which comes after this
+  defer_groupbit = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -318,20 +428,39 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
   update_rotations();
 
-  if (evflag) {
-    if (force->newton_bond) eval<1, 1>();
-    else eval<0, 1>();
+  if (fracture_on) {
+    if (defer_groupbit && neighbor->nbondlist > nbstate_max) {
+      nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
+      memory->destroy(bstate);
+      memory->create(bstate, nbstate_max, 9, "bond:bstate");
+    }
+    if (evflag) {
+      if (force->newton_bond) eval<1, 1, 1>();
+      else eval<0, 1, 1>();
+    } else {
+      if (force->newton_bond) eval<1, 0, 1>();
+      else eval<0, 0, 1>();
+    }
   } else {
-    if (force->newton_bond) eval<1, 0>();
-    else eval<0, 0>();
+    if (evflag) {
+      if (force->newton_bond) eval<1, 1, 0>();
+      else eval<0, 1, 0>();
+    } else {
+      if (force->newton_bond) eval<1, 0, 0>();
+      else eval<0, 0, 0>();
+    }
   }
 }
 
 /* ----------------------------------------------------------------------
-   the hot loop: no allocation, no virtual calls, no feature branches
+   the hot loop: no allocation, no virtual calls, no feature branches.
+   FRAC (any breakable type): broken facets act as frictional contacts;
+   intact bonds of breakable types are checked against Eq. 1 and 2 on their
+   spring force, or, where fix fictitious-stress adds a facet force, their
+   spring state is kept for that fix to decide on the total force.
 ------------------------------------------------------------------------- */
 
-template <int NEWTON, int EVFLAG> void BondRBSNAniso::eval()
+template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
 {
   double **x = atom->x;
   double **f = atom->f;
@@ -342,6 +471,7 @@ template <int NEWTON, int EVFLAG> void BondRBSNAniso::eval()
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   double **bondstore = fix_bond_history->bondstore;
+  const int *mask = atom->mask;
 
   double F[3], TA[3], TB[3];
   for (int n = 0; n < nbondlist; n++) {
@@ -353,8 +483,37 @@ template <int NEWTON, int EVFLAG> void BondRBSNAniso::eval()
       a = b;
       b = t;
     }
-    const double ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a],
-                                   rotmat[b], quat[a], quat[b], F, TA, TB);
+    double ebond;
+    if (!FRAC) {
+      ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b],
+                        quat[a], quat[b], F, TA, TB);
+    } else {
+      double *rec = bondstore[n];
+      if (rec[REC_STATE] != BOND_INTACT) {
+        ebond = rbsn_contact(rec, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+      } else {
+        BondState st;
+        ebond = rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a],
+                          quat[b], F, TA, TB, &st);
+        if (breakable[type]) {
+          if (mask[a] & mask[b] & defer_groupbit) {
+            double *bs = bstate[n];
+            bs[0] = st.dn; bs[1] = st.ds; bs[2] = st.dt;
+            bs[3] = st.Fn; bs[4] = st.Fs; bs[5] = st.Ft;
+            bs[6] = st.Mn; bs[7] = st.Ms; bs[8] = st.Mt;
+          } else {
+            const int mode =
+                fracture::check(strength[type], rec[REC_AREA], st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
+            if (mode != BOND_INTACT) {
+              const double sv[3] = {st.dn, st.ds, st.dt};
+              break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
+              // from this step on the facet is a contact
+              ebond = rbsn_contact(rec, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+            }
+          }
+        }
+      }
+    }
     if (NEWTON || a < nlocal) {
       f[a][0] += F[0];
       f[a][1] += F[1];
@@ -378,6 +537,69 @@ template <int NEWTON, int EVFLAG> void BondRBSNAniso::eval()
 }
 
 /* ----------------------------------------------------------------------
+   rupture of bond-list entry n: the record becomes a frictional contact,
+   its history starts from the facet force at rupture (ldem_fracture.h)
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, double Fn,
+                               double Fs, double Ft)
+{
+  const int type = neighbor->bondlist[n][2];
+  double *rec = fix_bond_history->bondstore[n];
+  rec[REC_STATE] = mode;
+  fracture::init_history(contact[type], st[0], st[1], st[2], Fn, Fs, Ft, &rec[REC_GAP],
+                         &rec[REC_SLIP], &rec[REC_SLIP + 1]);
+
+  // keep the per-atom copies current too (single(), output before the next exchange)
+  const int nlocal = atom->nlocal;
+  tagint *tag = atom->tag;
+  for (int side = 0; side < 2; side++) {
+    const int i = side ? b : a, j = side ? a : b;
+    if (i >= nlocal) continue;
+    for (int m = 0; m < atom->num_bond[i]; m++)
+      if (atom->bond_atom[i][m] == tag[j])
+        for (int k = REC_STATE; k < REC_SIZE; k++)
+          fix_bond_history->update_atom_value(i, m, k, rec[k]);
+  }
+
+  // with newton off a bond across ranks breaks on both: report it where A is owned
+  if (fix_store_local && (force->newton_bond || a < nlocal)) {
+    double armA[3], armB[3], data[7];
+    rbsn::matvec(rotmat[a], rec + REC_ARMA, armA);
+    rbsn::matvec(rotmat[b], rec + REC_ARMB, armB);
+    data[0] = (double) update->ntimestep;
+    data[1] = (double) tag[a];
+    data[2] = (double) tag[b];
+    data[3] = (double) mode;
+    for (int k = 0; k < 3; k++)
+      data[4 + k] = 0.5 * (atom->x[a][k] + armA[k] + atom->x[b][k] + armB[k]);
+    fix_store_local->add_data(data, a, b);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   called by fix fictitious-stress with its facet force on A (lab frame) for
+   the intact breakable bonds it acts on; the spring state is from eval()
+------------------------------------------------------------------------- */
+
+int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
+{
+  const int type = neighbor->bondlist[n][2];
+  if (!breakable[type]) return BOND_INTACT;
+  const double *rec = fix_bond_history->bondstore[n];
+  double nl[3], sl[3], tl[3];
+  rbsn::matvec(rotmat[a], rec + REC_N, nl);
+  rbsn::matvec(rotmat[a], rec + REC_S, sl);
+  rbsn::cross(nl, sl, tl);
+  const double *bs = bstate[n];
+  const double Fn = bs[3] + rbsn::dot(Ff, nl), Fs = bs[4] + rbsn::dot(Ff, sl),
+               Ft = bs[5] + rbsn::dot(Ff, tl);
+  const int mode = fracture::check(strength[type], rec[REC_AREA], Fn, Fs, Ft, bs[6], bs[7], bs[8]);
+  if (mode != BOND_INTACT) break_bond(n, a, b, mode, bs, Fn, Fs, Ft);
+  return mode;
+}
+
+/* ----------------------------------------------------------------------
    diagonal stiffness per grain (lab frame), for the stable time step:
    K_f = k_s I + (k_n - k_s) n n; rotational: [l]x^T K_f [l]x + K_phi
 ------------------------------------------------------------------------- */
@@ -398,7 +620,12 @@ void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr)
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     const double *rec = bondstore[n];
-    const double kn = E[type] * rec[REC_KA], ks = alpha[type] * kn;
+    double kn = E[type] * rec[REC_KA], ks = alpha[type] * kn;
+    // a breakable facet may become a contact: take the stiffer of the two
+    if (breakable[type]) {
+      kn = MAX(kn, contact[type].kc);
+      ks = MAX(ks, contact[type].kt);
+    }
     double nl[3], sl[3], tl[3];
     rbsn::matvec(rotmat[a], rec + REC_N, nl);
     rbsn::matvec(rotmat[a], rec + REC_S, sl);
@@ -455,8 +682,13 @@ void BondRBSNAniso::grain_stress_tally(double **S)
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     const double *rec = bondstore[n];
-    rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a], quat[b], F,
-              TA, TB);
+    if (rec[REC_STATE] != BOND_INTACT) {
+      double tmp[REC_SIZE];    // the contact law updates its history: use a copy
+      for (int k = 0; k < REC_SIZE; k++) tmp[k] = rec[k];
+      rbsn_contact(tmp, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+    } else
+      rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a], quat[b], F,
+                TA, TB);
     // the force acts at the midpoint of the two facet points
     double armA[3], armB[3], pm[3];
     rbsn::matvec(rotmat[a], rec + REC_ARMA, armA);
@@ -471,8 +703,12 @@ void BondRBSNAniso::grain_stress_tally(double **S)
 
 void BondRBSNAniso::write_restart(FILE *fp)
 {
-  fwrite(&E[1], sizeof(double), atom->nbondtypes, fp);
-  fwrite(&alpha[1], sizeof(double), atom->nbondtypes, fp);
+  const int nt = atom->nbondtypes;
+  fwrite(&E[1], sizeof(double), nt, fp);
+  fwrite(&alpha[1], sizeof(double), nt, fp);
+  fwrite(&breakable[1], sizeof(int), nt, fp);
+  fwrite(&strength[1], sizeof(FractureParams), nt, fp);
+  fwrite(&contact[1], sizeof(ContactParams), nt, fp);
 }
 
 void BondRBSNAniso::read_restart(FILE *fp)
@@ -481,16 +717,31 @@ void BondRBSNAniso::read_restart(FILE *fp)
   if (comm->me == 0) {
     utils::sfread(FLERR, &E[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);
     utils::sfread(FLERR, &alpha[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);
+    utils::sfread(FLERR, &breakable[1], sizeof(int), atom->nbondtypes, fp, nullptr, error);
+    utils::sfread(FLERR, &strength[1], sizeof(FractureParams), atom->nbondtypes, fp, nullptr,
+                  error);
+    utils::sfread(FLERR, &contact[1], sizeof(ContactParams), atom->nbondtypes, fp, nullptr,
+                  error);
   }
   MPI_Bcast(&E[1], atom->nbondtypes, MPI_DOUBLE, 0, world);
   MPI_Bcast(&alpha[1], atom->nbondtypes, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&breakable[1], atom->nbondtypes, MPI_INT, 0, world);
+  MPI_Bcast(&strength[1], atom->nbondtypes * 3, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&contact[1], atom->nbondtypes * 3, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= atom->nbondtypes; i++) setflag[i] = 1;
 }
 
 void BondRBSNAniso::write_data(FILE *fp)
 {
-  for (int i = 1; i <= atom->nbondtypes; i++)
-    fmt::print(fp, "{} {:.17g} alpha {:.17g}\n", i, E[i], alpha[i]);
+  const double deg = 180.0 / MY_PI;
+  for (int i = 1; i <= atom->nbondtypes; i++) {
+    fmt::print(fp, "{} {:.17g} alpha {:.17g}", i, E[i], alpha[i]);
+    if (breakable[i])
+      fmt::print(fp, " sigma_t {:.17g} c {:.17g} phi {:.17g} kc {:.17g} kt {:.17g} phi_r {:.17g}",
+                 strength[i].sigma_t, strength[i].c, atan(strength[i].tanphi) * deg,
+                 contact[i].kc, contact[i].kt, atan(contact[i].mu) * deg);
+    fmt::print(fp, "\n");
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -520,10 +771,18 @@ double BondRBSNAniso::single(int type, double rsq, int i, int j, double &fforce)
   double Ra[9], Rb[9], F[3], TA[3], TB[3];
   rbsn::quat_to_mat(atom->quat[a], Ra);
   rbsn::quat_to_mat(atom->quat[b], Rb);
+  const double r = sqrt(rsq);
+  if (rec[REC_STATE] != BOND_INTACT) {
+    // broken facet: its contact force (on a copy of the history)
+    const double e = rbsn_contact(rec, contact[type], atom->x[a], atom->x[b], Ra, Rb, F, TA, TB);
+    double nl[3];
+    rbsn::matvec(Ra, rec + REC_N, nl);
+    if (r > 0.0) fforce = -rbsn::dot(F, nl) / r;
+    return e;
+  }
   BondState st;
   const double e = rbsn_bond(rec, E[type], alpha[type], atom->x[a], atom->x[b], Ra, Rb,
                              atom->quat[a], atom->quat[b], F, TA, TB, &st);
-  const double r = sqrt(rsq);
   // positive fforce = repulsive; the spring's normal force is positive in tension
   if (r > 0.0) fforce = -st.Fn / r;
   return e;
@@ -536,6 +795,7 @@ void *BondRBSNAniso::extract(const char *str, int &dim)
   dim = 1;
   if (strcmp(str, "E") == 0) return (void *) E;
   if (strcmp(str, "alpha") == 0) return (void *) alpha;
+  if (strcmp(str, "breakable") == 0) return (void *) breakable;
   return nullptr;
 }
 

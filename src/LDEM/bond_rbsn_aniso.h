@@ -20,6 +20,7 @@ BondStyle(rbsn/aniso,BondRBSNAniso);
 #define LMP_BOND_RBSN_ANISO_H
 
 #include "bond.h"
+#include "ldem_fracture.h"
 
 namespace LAMMPS_NS {
 
@@ -44,6 +45,21 @@ class BondRBSNAniso : public Bond {
   // per-type parameters
   double *E;        // E_R, the lattice modulus
   double *alpha;    // shear / normal stiffness ratio
+  int *breakable;   // 1 if the type has strengths (Eq. 1 and 2)
+  LDEM::FractureParams *strength;
+  LDEM::ContactParams *contact;    // the frictional contact of a broken facet
+  int fracture_on;                 // any breakable type: the FRAC loop runs
+
+  // fracture of bonds that also carry a fictitious force is decided by that
+  // fix on the total facet force: it sets this group bit in its init()
+  int defer_groupbit;
+  // spring state of the deferred bonds of this step, by bond-list index:
+  // dn ds dt Fn Fs Ft Mn Ms Mt (facet frame)
+  double **bstate;
+  // rupture check of bond-list entry n (a: smaller ID) on the spring force
+  // plus Ffict, the fictitious facet force on a (lab frame); returns the
+  // mode of failure, 0 if the bond holds
+  int check_deferred(int n, int a, int b, const double *Ffict);
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
   // per atom, for the time-step estimate; arrays of length nall x 3
@@ -61,16 +77,24 @@ class BondRBSNAniso : public Bond {
   class FixBondHistory *fix_bond_history;
   char *id_fix_dummy, *id_fix_history;
   double r0_max_estimate;
+  int history_updates;    // the history fix was created with update_flag 1
 
   int nmax_rot;
   double **rotmat;    // rotation matrices of local + ghost grains, row-major
   double **commbuf;   // one bond record per grain, while the records are stored
 
+  class FixStoreLocal *fix_store_local;
+  char *id_fix_store_local;
+  int store_local_freq;
+  int nbstate_max;
+
   void allocate();
+  void break_bond(int n, int a, int b, int mode, const double *st, double Fn, double Fs,
+                  double Ft);
   void store_records();
   void record_from_face(int, int, double *);
   void update_rotations();
-  template <int NEWTON, int EVFLAG> void eval();
+  template <int NEWTON, int EVFLAG, int FRAC> void eval();
 };
 
 }    // namespace LAMMPS_NS

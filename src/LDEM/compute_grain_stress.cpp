@@ -13,23 +13,50 @@
 #include "fix_fictitious_stress.h"
 #include "modify.h"
 #include "force.h"
+#include "math_const.h"
 #include "memory.h"
 #include "update.h"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 
-enum { NCOL = 9 };
+enum { NCOL = 9, NCOL_CLEAVAGE = 12 };
+
+/* ----------------------------------------------------------------------
+   compute ID group grain-stress [cleavage sigma_t c phi]
+   columns 1-6: xx yy zz xy xz yz, 7-9: s1 >= s2 >= s3 (tension positive);
+   with cleavage, 10: normal traction on the cleavage plane (tension +),
+   11: shear traction, 12: Mohr-Coulomb utilization with tension cut-off
+   max(sigma_n / sigma_t, tau / (c + <-sigma_n> tan phi)), >= 1: fails
+------------------------------------------------------------------------- */
 
 ComputeGrainStress::ComputeGrainStress(LAMMPS *_lmp, int narg, char **arg) :
     Compute(_lmp, narg, arg), nmax(0), S(nullptr), out(nullptr), bond(nullptr), avec(nullptr),
-    fictitious(nullptr)
+    fictitious(nullptr), cleavage(0), ct(0.0), cc(0.0), ctanphi(0.0)
 {
-  if (narg != 3) error->all(FLERR, "Illegal compute grain-stress command: no arguments");
+  int iarg = 3;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "cleavage") == 0) {
+      if (iarg + 4 > narg)
+        utils::missing_cmd_args(FLERR, "compute grain-stress cleavage (sigma_t c phi)", error);
+      ct = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      cc = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      const double phi = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      if (!(ct > 0.0) || !(cc > 0.0) || !(phi >= 0.0 && phi < 90.0))
+        error->all(FLERR, "Compute grain-stress cleavage: sigma_t = {} and c = {} must be "
+                   "positive and 0 <= phi = {} < 90 degrees", ct, cc, phi);
+      ctanphi = tan(phi * MathConst::MY_PI / 180.0);
+      cleavage = 1;
+      iarg += 4;
+    } else
+      error->all(FLERR, "Unknown compute grain-stress keyword {} (known: cleavage)", arg[iarg]);
+  }
+  ncol = cleavage ? NCOL_CLEAVAGE : NCOL;
   peratom_flag = 1;
-  size_peratom_cols = NCOL;
+  size_peratom_cols = ncol;
   comm_reverse = 6;
 }
 
@@ -57,7 +84,7 @@ void ComputeGrainStress::compute_peratom()
     memory->destroy(S);
     memory->destroy(out);
     memory->create(S, nmax, 6, "grain-stress:S");
-    memory->create(out, nmax, NCOL, "grain-stress:out");
+    memory->create(out, nmax, ncol, "grain-stress:out");
     array_atom = out;
   }
   const int nall = atom->nlocal + atom->nghost;
@@ -70,7 +97,7 @@ void ComputeGrainStress::compute_peratom()
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) {
-      for (int k = 0; k < NCOL; k++) out[i][k] = 0.0;
+      for (int k = 0; k < ncol; k++) out[i][k] = 0.0;
       continue;
     }
     const double vinv = 1.0 / avec->volume[i];
@@ -83,6 +110,17 @@ void ComputeGrainStress::compute_peratom()
     out[i][6] = es.eigenvalues()[2];
     out[i][7] = es.eigenvalues()[1];
     out[i][8] = es.eigenvalues()[0];
+    if (cleavage) {
+      double a[3];
+      avec->axis_lab(i, a);
+      const Eigen::Vector3d an(a[0], a[1], a[2]);
+      const Eigen::Vector3d t = s * an;
+      const double sn = an.dot(t);
+      const double tau = (t - sn * an).norm();
+      out[i][9] = sn;
+      out[i][10] = tau;
+      out[i][11] = std::max(sn / ct, tau / (cc + (sn < 0.0 ? -sn * ctanphi : 0.0)));
+    }
   }
 }
 
@@ -103,5 +141,5 @@ void ComputeGrainStress::unpack_reverse_comm(int n, int *list, double *buf)
 
 double ComputeGrainStress::memory_usage()
 {
-  return (double) nmax * (6 + NCOL) * sizeof(double);
+  return (double) nmax * (6 + ncol) * sizeof(double);
 }

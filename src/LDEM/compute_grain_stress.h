@@ -5,8 +5,11 @@
      sigma_i = (1/V_i) sym sum_c F_c (x) (x_c - x_i),
    over the forces F_c the grain's bonds (rbsn/aniso) and fix
    fictitious-stress (if defined) apply at the facet points; tension
-   positive.  Contacts (pair styles, walls) are not included yet.  Per-atom array: sxx syy szz sxy sxz syz and the
-   principal stresses s1 >= s2 >= s3.  Evaluated only on the steps that
+   positive.  The bonds' forces include the frictional contacts of broken
+   facets; contacts of pair styles and walls are not included.  Per-atom
+   array: sxx syy szz sxy sxz syz, the principal stresses s1 >= s2 >= s3,
+   and with `cleavage` the tractions on the grain's cleavage plane and
+   their Mohr-Coulomb utilization.  Evaluated only on the steps that
    something (dump, compute reduce, a variable) asks for it.
    Doc: doc/compute_grain_stress.rst
 ------------------------------------------------------------------------- */
@@ -41,6 +44,8 @@ class ComputeGrainStress : public Compute {
   class BondRBSNAniso *bond;
   class AtomVecGrain *avec;
   class FixFictitiousStress *fictitious;
+  int cleavage, ncol;           // cleavage-plane columns requested; number of columns
+  double ct, cc, ctanphi;       // cleavage strengths: sigma_t, c, tan(phi)
 };
 
 }    // namespace LAMMPS_NS

@@ -133,6 +133,8 @@ void FixFictitiousStress::init()
     if (bond->alpha[t] != 1.0)
       error->all(FLERR, "Fix fictitious-stress needs the elastically uniform lattice: "
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
+  // breakable bonds that carry a fictitious force are checked here, on the total force
+  if (bond->fracture_on) bond->defer_groupbit = groupbit;
   if (comm->me == 0) {
     const double Mmax = ti_max_longitudinal(C);
     if (E_R < 0.25 * Mmax)
@@ -175,17 +177,23 @@ void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
   bond->ensure_records();
   compute_strain_and_stress();
   const int newton = force->newton_bond;
-  if (vflag_global) {
+  if (bond->fracture_on) dispatch<1>(newton, vflag_global);
+  else dispatch<0>(newton, vflag_global);
+}
+
+template <int FRAC> void FixFictitiousStress::dispatch(int newton, int vflag)
+{
+  if (vflag) {
     if (newton) {
-      if (consistent) apply_forces<1, 1, 1>(); else apply_forces<1, 0, 1>();
+      if (consistent) apply_forces<1, 1, 1, FRAC>(); else apply_forces<1, 0, 1, FRAC>();
     } else {
-      if (consistent) apply_forces<0, 1, 1>(); else apply_forces<0, 0, 1>();
+      if (consistent) apply_forces<0, 1, 1, FRAC>(); else apply_forces<0, 0, 1, FRAC>();
     }
   } else {
     if (newton) {
-      if (consistent) apply_forces<1, 1, 0>(); else apply_forces<1, 0, 0>();
+      if (consistent) apply_forces<1, 1, 0, FRAC>(); else apply_forces<1, 0, 0, FRAC>();
     } else {
-      if (consistent) apply_forces<0, 1, 0>(); else apply_forces<0, 0, 0>();
+      if (consistent) apply_forces<0, 1, 0, FRAC>(); else apply_forces<0, 0, 0, FRAC>();
     }
   }
 }
@@ -208,6 +216,7 @@ void FixFictitiousStress::compute_strain_and_stress()
   const int nbondlist = neighbor->nbondlist;
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
+  const int frac = bond->fracture_on;
 
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < 18; k++) acc[i][k] = 0.0;
@@ -215,9 +224,10 @@ void FixFictitiousStress::compute_strain_and_stress()
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+    const double *rec = bondstore[n];
+    if (frac && rec[REC_STATE] != BOND_INTACT) continue;    // broken facets leave the estimate
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
-    const double *rec = bondstore[n];
     const double w = rec[REC_KA];    // A/h
     double NA[3], NB[3], D[3];
     rbsn::matvec(rot[a], rec + REC_PA, NA);
@@ -357,8 +367,10 @@ void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm
   }
 }
 
-template <int NEWTON, int CONSISTENT, int VFLAG> void FixFictitiousStress::apply_forces()
+template <int NEWTON, int CONSISTENT, int VFLAG, int FRAC>
+void FixFictitiousStress::apply_forces()
 {
+  double **bondstore = bond->history()->bondstore;
   double **x = atom->x;
   double **f = atom->f;
   double **torque = atom->torque;
@@ -372,9 +384,12 @@ template <int NEWTON, int CONSISTENT, int VFLAG> void FixFictitiousStress::apply
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+    if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     facet_force(n, a, b, F, pm);
+    // rupture on the total facet force; a failed facet gets no fictitious force
+    if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     if (NEWTON || a < nlocal) {
       for (int k = 0; k < 3; k++) {
         f[a][k] += F[k];
@@ -415,10 +430,12 @@ void FixFictitiousStress::grain_stress_tally(double **S)
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   const int newton = force->newton_bond;
+  double **bondstore = bond->history()->bondstore;
   double F[3], pm[3];
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+    if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     facet_force(n, a, b, F, pm);

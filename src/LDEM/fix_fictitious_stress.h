@@ -63,7 +63,8 @@ class FixFictitiousStress : public Fix {
 
   void grow();
   void compute_strain_and_stress();
-  template <int NEWTON, int CONSISTENT, int VFLAG> void apply_forces();
+  template <int FRAC> void dispatch(int newton, int vflag);
+  template <int NEWTON, int CONSISTENT, int VFLAG, int FRAC> void apply_forces();
   void facet_force(int n, int a, int b, double *F, double *pm) const;
 };
 

@@ -18,6 +18,9 @@
      pA, pB            Voronoi nuclei relative to each centre, own body frame
      nB                the facet normal (A -> B) in B's body frame
                        (pA, pB, nB: for the fictitious-stress strain estimator)
+     state             intact (0) or broken in tension (1) or shear (2)
+     gap, slip         history of the frictional contact of a broken facet
+                       (see ldem_fracture.h)
    Kinematics are exact for large rigid rotations: the arms and the facet
    frame turn with the grains, and the relative rotation is measured from the
    reference relative orientation.
@@ -46,7 +49,10 @@ enum RecordIndex {
   REC_PA = 23,
   REC_PB = 26,
   REC_NB = 29,
-  REC_SIZE = 32
+  REC_STATE = 32,
+  REC_GAP = 33,
+  REC_SLIP = 34,
+  REC_SIZE = 36
 };
 
 namespace rbsn {
@@ -177,6 +183,7 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
     rec[REC_PB + k] = RB[k] * pb[0] + RB[3 + k] * pb[1] + RB[6 + k] * pb[2];
     rec[REC_NB + k] = RB[k] * n[0] + RB[3 + k] * n[1] + RB[6 + k] * n[2];
   }
+  rec[REC_STATE] = rec[REC_GAP] = rec[REC_SLIP] = rec[REC_SLIP + 1] = 0.0;
 }
 
 /* Spring state of one bond: what the fracture criteria and the output need. */

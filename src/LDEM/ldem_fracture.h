@@ -1,0 +1,166 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   Facet-bond fracture criteria and the frictional contact of a broken
+   facet.  Header-only and free of LAMMPS (unit-tested on its own).
+
+   Criteria (equal-area disk, R = sqrt(A/pi), I = A^2/(4 pi), J = A^2/(2 pi)):
+     mode I  : sigma_max = Fn/A + 4 sqrt(pi) |M_b| / A^1.5 >= sigma_t
+     mode II : tau_max   = |F_sh|/A + 2 sqrt(pi) |Mn| / A^1.5
+                         >= c + <-Fn>/A tan(phi)
+   Fn > 0 is tension; M_b = (Ms, Mt) is the bending moment, Mn the twist.
+
+   Facet contact (after rupture): the same two facet points as the bond,
+   compression-only normal spring kc, tangential spring kt with Coulomb
+   slip (mu), no moments.  History per facet: the normal offset g at which
+   the contact closes and the slip (ps, pt), both in the facet frame.
+------------------------------------------------------------------------- */
+
+#ifndef LDEM_FRACTURE_H
+#define LDEM_FRACTURE_H
+
+#include "ldem_rbsn.h"
+
+#include <cmath>
+
+namespace LDEM {
+
+// bond states (record entry REC_STATE)
+enum BondStateFlag { BOND_INTACT = 0, BOND_BROKEN_TENSION = 1, BOND_BROKEN_SHEAR = 2 };
+
+struct FractureParams {
+  double sigma_t;    // tensile strength
+  double c;          // cohesion
+  double tanphi;     // tan of the friction angle of the bond
+};
+
+struct ContactParams {
+  double kc;    // normal contact stiffness (force / length)
+  double kt;    // tangential contact stiffness (force / length)
+  double mu;    // residual friction coefficient
+};
+
+namespace fracture {
+
+  constexpr double SQRT_PI = 1.7724538509055160273;
+
+  // extreme-fibre stresses of the equal-area disk
+  inline double disk_sigma_max(double A, double Fn, double Ms, double Mt)
+  {
+    return Fn / A + 4.0 * SQRT_PI * std::sqrt(Ms * Ms + Mt * Mt) / (A * std::sqrt(A));
+  }
+
+  inline double disk_tau_max(double A, double Fs, double Ft, double Mn)
+  {
+    return std::sqrt(Fs * Fs + Ft * Ft) / A + 2.0 * SQRT_PI * std::fabs(Mn) / (A * std::sqrt(A));
+  }
+
+  // BOND_INTACT, or the mode of failure (tension checked first)
+  inline int check(const FractureParams &p, double A, double Fn, double Fs, double Ft, double Mn,
+                   double Ms, double Mt)
+  {
+    if (disk_sigma_max(A, Fn, Ms, Mt) >= p.sigma_t) return BOND_BROKEN_TENSION;
+    const double strength = p.c + (Fn < 0.0 ? -Fn / A * p.tanphi : 0.0);
+    if (disk_tau_max(A, Fs, Ft, Mn) >= strength) return BOND_BROKEN_SHEAR;
+    return BOND_INTACT;
+  }
+
+  /* History at the moment of rupture, chosen so that the facet force is as
+     continuous as Coulomb's law allows: a compressed facet keeps its normal
+     force (the contact closes at the offset g <= 0), the shear force is kept
+     up to mu N.  dn, ds, dt: displacement jump; Fn, Fs, Ft: the total facet
+     force at rupture (facet frame, tension positive). */
+  inline void init_history(const ContactParams &c, double dn, double ds, double dt, double Fn,
+                           double Fs, double Ft, double *g, double *ps, double *pt)
+  {
+    if (Fn < 0.0) {
+      *g = dn - Fn / c.kc;
+      if (*g > 0.0) *g = 0.0;
+    } else
+      *g = 0.0;
+    const double N = c.kc * (*g - dn) > 0.0 ? c.kc * (*g - dn) : 0.0;
+    double Ts = Fs, Tt = Ft;
+    const double T = std::sqrt(Ts * Ts + Tt * Tt), Tmax = c.mu * N;
+    if (T > Tmax) {
+      const double r = T > 0.0 ? Tmax / T : 0.0;
+      Ts *= r;
+      Tt *= r;
+    }
+    if (c.kt > 0.0) {
+      *ps = ds - Ts / c.kt;
+      *pt = dt - Tt / c.kt;
+    } else {
+      *ps = ds;
+      *pt = dt;
+    }
+  }
+
+  /* Contact force in the facet frame from the jump (dn, ds, dt) and the
+     history (updated in place).  Returns Fn (<= 0: compression). */
+  inline double contact_law(const ContactParams &c, double dn, double ds, double dt, double g,
+                            double *ps, double *pt, double *Fs, double *Ft)
+  {
+    if (dn >= g) {    // open: no force, the slip follows the faces
+      *ps = ds;
+      *pt = dt;
+      *Fs = *Ft = 0.0;
+      return 0.0;
+    }
+    const double N = c.kc * (g - dn);
+    double Ts = c.kt * (ds - *ps), Tt = c.kt * (dt - *pt);
+    const double T = std::sqrt(Ts * Ts + Tt * Tt), Tmax = c.mu * N;
+    if (T > Tmax) {    // sliding: the elastic part is cut back to the Coulomb limit
+      const double r = Tmax / T;
+      Ts *= r;
+      Tt *= r;
+      *ps = ds - Ts / c.kt;
+      *pt = dt - Tt / c.kt;
+    }
+    *Fs = Ts;
+    *Ft = Tt;
+    return -N;
+  }
+
+}    // namespace fracture
+
+/* Force of a broken facet: the facet points and frame of the bond record,
+   the contact law above, forces at the midpoint of the two facet points.
+   The record's history (REC_GAP, REC_SLIP) is updated.  Outputs as rbsn_bond;
+   returns the elastic energy of the contact springs. */
+inline double rbsn_contact(double *rec, const ContactParams &cp, const double *xA, const double *xB,
+                           const double *RA, const double *RB, double *F, double *TA, double *TB)
+{
+  using namespace rbsn;
+  double armA[3], armB[3], nl[3], sl[3], tl[3];
+  matvec(RA, rec + REC_ARMA, armA);
+  matvec(RB, rec + REC_ARMB, armB);
+  matvec(RA, rec + REC_N, nl);
+  matvec(RA, rec + REC_S, sl);
+  cross(nl, sl, tl);
+  double d[3], lA[3], lB[3];
+  for (int k = 0; k < 3; k++) {
+    const double pa = xA[k] + armA[k], pb = xB[k] + armB[k];
+    d[k] = pb - pa;
+    const double pm = 0.5 * (pa + pb);
+    lA[k] = pm - xA[k];
+    lB[k] = pm - xB[k];
+  }
+  const double dn = dot(d, nl), ds = dot(d, sl), dt = dot(d, tl);
+  double Fs, Ft;
+  const double Fn = fracture::contact_law(cp, dn, ds, dt, rec[REC_GAP], rec + REC_SLIP,
+                                          rec + REC_SLIP + 1, &Fs, &Ft);
+  for (int k = 0; k < 3; k++) F[k] = Fn * nl[k] + Fs * sl[k] + Ft * tl[k];
+  double c[3];
+  cross(lA, F, c);
+  for (int k = 0; k < 3; k++) TA[k] = c[k];
+  cross(lB, F, c);
+  for (int k = 0; k < 3; k++) TB[k] = -c[k];
+  double e = 0.0;
+  if (Fn < 0.0) e += 0.5 * Fn * Fn / cp.kc;
+  if (cp.kt > 0.0) e += 0.5 * (Fs * Fs + Ft * Ft) / cp.kt;
+  return e;
+}
+
+}    // namespace LDEM
+
+#endif
