@@ -604,7 +604,7 @@ int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
    K_f = k_s I + (k_n - k_s) n n; rotational: [l]x^T K_f [l]x + K_phi
 ------------------------------------------------------------------------- */
 
-void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr)
+void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr, double stiff, int all_contacts)
 {
   ensure_records();
   update_rotations();
@@ -620,9 +620,15 @@ void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr)
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
     const double *rec = bondstore[n];
-    double kn = E[type] * rec[REC_KA], ks = alpha[type] * kn;
-    // a breakable facet may become a contact: take the stiffer of the two
-    if (breakable[type]) {
+    double kn = stiff * E[type] * rec[REC_KA], ks = alpha[type] * kn;
+    double krot = stiff;
+    if (rec[REC_STATE] != BOND_INTACT) {
+      // a broken facet: contact springs, no moments
+      kn = contact[type].kc;
+      ks = contact[type].kt;
+      krot = 0.0;
+    } else if (all_contacts && breakable[type]) {
+      // it may become a contact: the stiffer of the two
       kn = MAX(kn, contact[type].kc);
       ks = MAX(ks, contact[type].kt);
     }
@@ -631,9 +637,10 @@ void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr)
     rbsn::matvec(rotmat[a], rec + REC_S, sl);
     rbsn::cross(nl, sl, tl);
     // rotational spring matrix in the facet frame (n, s, t)
-    const double kphi[3][3] = {{alpha[type] * E[type] * rec[REC_KJ], 0.0, 0.0},
-                               {0.0, E[type] * rec[REC_KTT], -E[type] * rec[REC_KST]},
-                               {0.0, -E[type] * rec[REC_KST], E[type] * rec[REC_KSS]}};
+    const double Ek = krot * E[type];
+    const double kphi[3][3] = {{alpha[type] * Ek * rec[REC_KJ], 0.0, 0.0},
+                               {0.0, Ek * rec[REC_KTT], -Ek * rec[REC_KST]},
+                               {0.0, -Ek * rec[REC_KST], Ek * rec[REC_KSS]}};
     const double *fr[3] = {nl, sl, tl};
     double Kf[3][3], Kp[3][3];
     for (int p = 0; p < 3; p++)

@@ -62,8 +62,11 @@ class BondRBSNAniso : public Bond {
   int check_deferred(int n, int a, int b, const double *Ffict);
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
-  // per atom, for the time-step estimate; arrays of length nall x 3
-  void stiffness_diagonal(double **kt, double **kr);
+  // per atom, for the time-step estimate; arrays of length nall x 3.
+  // stiff: factor on intact bonds (fictitious stiffening); broken facets
+  // count with their contact stiffness, and with all_contacts every
+  // breakable facet counts as the stiffer of bond and contact
+  void stiffness_diagonal(double **kt, double **kr, double stiff, int all_contacts);
   // Love-Weber sums: S[i] += sym(F_c (x) (x_c - x_i)) over the bonds of every
   // local and ghost grain (xx yy zz xy xz yz); the caller reverse-communicates
   void grain_stress_tally(double **S);

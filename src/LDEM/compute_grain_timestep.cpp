@@ -17,15 +17,32 @@
 #include "update.h"
 
 #include <cmath>
+#include <cstring>
 
 using namespace LAMMPS_NS;
 
 /* ---------------------------------------------------------------------- */
 
 ComputeGrainTimestep::ComputeGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
-    Compute(_lmp, narg, arg), nmax(0), kt(nullptr), kr(nullptr), bond(nullptr), avec(nullptr)
+    Compute(_lmp, narg, arg), nmax(0), kt(nullptr), kr(nullptr), bond(nullptr), avec(nullptr),
+    all_contacts(0)
 {
-  if (narg != 3) error->all(FLERR, "Illegal compute grain/timestep command: no arguments");
+  // compute ID group grain/timestep [contacts broken|all]
+  int iarg = 3;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "contacts") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "compute grain/timestep contacts", error);
+      if (strcmp(arg[iarg + 1], "broken") == 0)
+        all_contacts = 0;
+      else if (strcmp(arg[iarg + 1], "all") == 0)
+        all_contacts = 1;
+      else
+        error->all(FLERR, "Compute grain/timestep contacts must be 'broken' or 'all', not {}",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Unknown compute grain/timestep keyword {} (known: contacts)", arg[iarg]);
+  }
   scalar_flag = vector_flag = 1;
   size_vector = 2;
   extscalar = extvector = 0;
@@ -61,20 +78,20 @@ void ComputeGrainTimestep::evaluate()
   }
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < 3; k++) kt[i][k] = kr[i][k] = 0.0;
-  bond->stiffness_diagonal(kt, kr);
-  // with newton bond on, a bond adds to a ghost grain whose owner is elsewhere
-  if (force->newton_bond) comm->reverse_comm(this);
-  // the fictitious stress stiffens the lattice up to the largest longitudinal modulus
+  // the fictitious stress stiffens the intact lattice up to the largest longitudinal modulus
   double stiff = 1.0;
   for (auto &ifix : modify->get_fix_by_style("^fictitious-stress$"))
     stiff = MAX(stiff, dynamic_cast<FixFictitiousStress *>(ifix)->stiffening());
+  bond->stiffness_diagonal(kt, kr, stiff, all_contacts);
+  // with newton bond on, a bond adds to a ghost grain whose owner is elsewhere
+  if (force->newton_bond) comm->reverse_comm(this);
 
   double dtt = INFINITY, dtr = INFINITY;
   const int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double kmax = stiff * MAX(kt[i][0], MAX(kt[i][1], kt[i][2]));
-    const double rmax = stiff * MAX(kr[i][0], MAX(kr[i][1], kr[i][2]));
+    const double kmax = MAX(kt[i][0], MAX(kt[i][1], kt[i][2]));
+    const double rmax = MAX(kr[i][0], MAX(kr[i][1], kr[i][2]));
     const double *I = avec->inertia[i];
     const double Imin = MIN(I[0], MIN(I[1], I[2]));
     if (kmax > 0.0) dtt = MIN(dtt, sqrt(2.0 * atom->rmass[i] / kmax));

@@ -41,6 +41,7 @@ class ComputeGrainTimestep : public Compute {
   double vec[2];
   class BondRBSNAniso *bond;
   class AtomVecGrain *avec;
+  int all_contacts;    // 1: every breakable facet counted as a contact (upper bound)
   void evaluate();
 };
 

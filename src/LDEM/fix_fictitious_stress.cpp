@@ -25,15 +25,19 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
+// per grain: the estimator sums S (9) and M (9), and the number of broken bonds
+static constexpr int NACC = 19;
+
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
      axis ax ay az           isotropy-plane normal for all grains (lab frame)
      force average|lever     facet force from the two grains' stresses
      cond C                  largest condition number of a grain's estimator
+     cond/broken C           the same for a grain with broken bonds (default 25)
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), E_R(0.0), consistent(0), condmax(1e8), nmax(0), acc(nullptr),
+    Fix(_lmp, narg, arg), E_R(0.0), consistent(0), condmax(1e8), condbroken(25.0), nmax(0), acc(nullptr),
     sf(nullptr), nskipped(0), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
@@ -86,6 +90,12 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       condmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(condmax > 1.0)) error->all(FLERR, "Fix fictitious-stress cond must be > 1");
       iarg += 2;
+    } else if (strcmp(arg[iarg], "cond/broken") == 0) {
+      if (iarg + 2 > narg)
+        utils::missing_cmd_args(FLERR, "fix fictitious-stress cond/broken", error);
+      condbroken = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(condbroken > 1.0)) error->all(FLERR, "Fix fictitious-stress cond/broken must be > 1");
+      iarg += 2;
     } else
       error->all(FLERR, "Unknown fix fictitious-stress keyword {}", arg[iarg]);
   }
@@ -96,7 +106,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
   comm_forward = 6;
-  comm_reverse = 18;
+  comm_reverse = NACC;
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
     error->warning(FLERR,
@@ -161,7 +171,7 @@ void FixFictitiousStress::grow()
     nmax = atom->nmax;
     memory->destroy(acc);
     memory->destroy(sf);
-    memory->create(acc, nmax, 18, "fictitious-stress:acc");
+    memory->create(acc, nmax, NACC, "fictitious-stress:acc");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
   }
 }
@@ -219,15 +229,20 @@ void FixFictitiousStress::compute_strain_and_stress()
   const int frac = bond->fracture_on;
 
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < 18; k++) acc[i][k] = 0.0;
+    for (int k = 0; k < NACC; k++) acc[i][k] = 0.0;
 
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     const double *rec = bondstore[n];
-    if (frac && rec[REC_STATE] != BOND_INTACT) continue;    // broken facets leave the estimate
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
+    if (frac && rec[REC_STATE] != BOND_INTACT) {
+      // broken facets leave the estimate; count them for the conditioning test
+      if (newton || a < nlocal) acc[a][18] += 1.0;
+      if (newton || b < nlocal) acc[b][18] += 1.0;
+      continue;
+    }
     const double w = rec[REC_KA];    // A/h
     double NA[3], NB[3], D[3];
     rbsn::matvec(rot[a], rec + REC_PA, NA);
@@ -266,7 +281,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     }
   }
   if (newton) {
-    comm->reverse_comm(this);    // acc: 18 values per grain
+    comm->reverse_comm(this);    // acc: NACC values per grain
   }
 
   bigint skipped = 0;
@@ -291,7 +306,10 @@ void FixFictitiousStress::compute_strain_and_stress()
       nM += M[k] * M[k];
       nMi += Mi[k] * Mi[k];
     }
-    if (!(det > 0.0) || nM * nMi > condmax * condmax * det * det) {
+    // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
+    // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
+    const double cmax = acc[i][18] > 0.0 ? MIN(condmax, condbroken) : condmax;
+    if (!(det > 0.0) || nM * nMi > cmax * cmax * det * det) {
       skipped++;
       continue;
     }
@@ -471,7 +489,7 @@ int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < 18; k++) buf[m++] = acc[i][k];
+    for (int k = 0; k < NACC; k++) buf[m++] = acc[i][k];
   return m;
 }
 
@@ -479,10 +497,10 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   for (int i = 0; i < n; i++)
-    for (int k = 0; k < 18; k++) acc[list[i]][k] += buf[m++];
+    for (int k = 0; k < NACC; k++) acc[list[i]][k] += buf[m++];
 }
 
 double FixFictitiousStress::memory_usage()
 {
-  return (double) nmax * 24 * sizeof(double);
+  return (double) nmax * (NACC + 6) * sizeof(double);
 }

@@ -54,8 +54,9 @@ class FixFictitiousStress : public Fix {
   double E_R;
   int consistent;     // 0: averaged facet stress, 1: nucleus-lever form
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
+  double condbroken;  // the same for grains with broken bonds
   int nmax;
-  double **acc;       // per grain: S (9) and M (9) sums of the estimator
+  double **acc;       // per grain: S (9) and M (9) sums of the estimator, broken bonds (1)
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
   bigint nskipped;    // grains without a usable strain estimate (last step)
   class AtomVecGrain *avec;

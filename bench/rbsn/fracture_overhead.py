@@ -1,0 +1,73 @@
+#!/usr/bin/python3
+"""Cost of the fracture code path of bond_style rbsn/aniso: the same grains and motion,
+(a) unbreakable bonds, (b) breakable bonds whose strengths are never reached (the FRAC
+loop: state test, spring state kept, criteria evaluated every step), (c) (b) with fix
+fictitious-stress (rupture decided in the fix on the total force) against (d) the fix
+with unbreakable bonds.  Alternated and repeated (noisy machine); medians of LAMMPS'
+Bond and Modify times per step.  Not a test.
+
+    bench/rbsn/fracture_overhead.py --build build [--grains 10000] [--steps 1000]
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--build", default="build")
+ap.add_argument("--grains", type=int, default=10000)
+ap.add_argument("--steps", type=int, default=1000)
+ap.add_argument("--repeat", type=int, default=3)
+args = ap.parse_args()
+build = os.path.abspath(args.build)
+env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           LD_LIBRARY_PATH=build)
+work = tempfile.mkdtemp(prefix="ldem_frbench_")
+L = 0.05 * (args.grains / 1000) ** (1 / 3)
+subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
+                str(args.grains), "--seed", "1", "--quiet", "-o", "g.data"], cwd=work, check=True,
+               env=env)
+BASE = f"""units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff {0.4 * L}
+special_bonds lj 0 1 1 coul 0 1 1
+read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
+bond_style rbsn/aniso
+bond_coeff * 50e9 {{coeff}}
+{{fix}}
+fix 1 all nve/grain
+velocity all create 1e16 1 loop geom
+timestep 1e-7
+thermo 100000
+run {args.steps}
+"""
+STRONG = "sigma_t 1e12 c 1e12 phi 20 kc 1.5e9 phi_r 18"
+FIX = "fix fs all fictitious-stress 30e9 70e9 20e9 0.2 0.3 axis 0 0 1"
+cases = {"(a) unbreakable": ("", ""), "(b) breakable, none breaks": (STRONG, ""),
+         "(d) unbreakable + fictitious": ("", FIX), "(c) breakable + fictitious": (STRONG, FIX)}
+
+
+def timing(script):
+    with open(f"{work}/in.b", "w") as f:
+        f.write(script)
+    subprocess.run([f"{build}/lmp", "-in", "in.b", "-log", "none", "-screen", "screen.txt"],
+                   cwd=work, check=True, env=env, capture_output=True)
+    text = open(f"{work}/screen.txt").read()
+    get = lambda name: float(re.search(rf"^{name}\s*\|\s*\S+\s*\|\s*(\S+)", text, re.M).group(1))
+    loop = float(re.search(r"Loop time of (\S+)", text).group(1))
+    return get("Bond"), get("Modify"), loop
+
+
+res = {k: [] for k in cases}
+for rep in range(args.repeat):
+    for k, (coeff, fix) in cases.items():
+        res[k].append(timing(BASE.format(coeff=coeff, fix=fix)))
+print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}")
+for k, v in res.items():
+    b, m, l = (statistics.median(r[i] for r in v) for i in range(3))
+    print(f"  {k:32s} Bond {1e3 * b / args.steps:7.3f} ms/step  Modify {1e3 * m / args.steps:7.3f} "
+          f"ms/step  loop {1e3 * l / args.steps:7.3f} ms/step")

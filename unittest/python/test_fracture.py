@@ -1,0 +1,241 @@
+"""Bond rupture in bond_style rbsn/aniso inside LAMMPS (the fracture issue).
+
+Two cube grains: Eq. 1 in the real bond loop, the broken facet as a compression-only
+Coulomb contact, the rupture in compute rbsn/fracture and dump local, restart of the broken
+state.  A 3 x 3 x 3 cube lattice under an affine strain with fix fictitious-stress: the
+criterion sees the total facet force (springs + fictitious), and compute grain-stress's
+cleavage-plane columns.  Bad input.
+"""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import ldemtest
+from ldemtest import cube_lattice, run_lammps
+
+HEAD = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.05
+special_bonds lj 0 1 1 coul 0 1 1
+"""
+A = 0.01                     # cube edge (m): facet area 1e-4 m2, h = 0.01 m
+E_R = 50e9
+SIGMA_T, COH, PHI = 10e6, 30e6, 30.0
+KC, PHI_R = 2e9, 20.0
+KN = E_R * A * A / A         # E A / h
+BREAK = f"sigma_t {SIGMA_T} c {COH} phi {PHI} kc {KC} phi_r {PHI_R}"
+
+
+def two_cubes(tmp_path, extra=""):
+    data = tmp_path / "two.data"
+    data.write_text(cube_lattice(2, 1, 1, a=A))
+    return ldemtest.open_lammps(tmp_path, HEAD, data, f"""bond_style rbsn/aniso store/local brk 1
+bond_coeff * {E_R} {BREAK}
+compute frac all rbsn/fracture
+dump brk all local 1 breaks.dump f_brk[1] f_brk[2] f_brk[3] f_brk[4] f_brk[5] f_brk[6] f_brk[7]
+thermo_style custom step c_frac[1] c_frac[2] c_frac[3] c_frac[4]
+run 0 post no
+""" + extra)
+
+
+def move_and_force(lmp, d):
+    """Grain 2 at its reference position + d; returns the force on grain 1 after run 0."""
+    ids = lmp.numpy.extract_atom("id")
+    x = lmp.numpy.extract_atom("x")
+    for k in range(lmp.extract_global("nlocal")):
+        if ids[k] == 2:
+            x[k][:] = np.array([1.5 * A, 0.5 * A, 0.5 * A]) + np.asarray(d)
+        else:
+            x[k][:] = [0.5 * A, 0.5 * A, 0.5 * A]
+    lmp.command("run 0 post no")
+    f = lmp.numpy.extract_atom("f")
+    ids = lmp.numpy.extract_atom("id")
+    return np.array(f[int(np.nonzero(ids == 1)[0][0])][:3])
+
+
+def counts(lmp):
+    return [lmp.extract_compute("frac", 0, 1)[k] for k in range(4)]
+
+
+def test_opening_breaks_at_sigma_t_and_the_facet_becomes_a_contact(tmp_path):
+    lmp = two_cubes(tmp_path)
+    dcrit = SIGMA_T * A * A / KN
+    f = move_and_force(lmp, [0.99 * dcrit, 0, 0])
+    assert f[0] == pytest.approx(0.99 * SIGMA_T * A * A, rel=1e-9)
+    assert counts(lmp) == [0, 0, 0, 1]
+    f = move_and_force(lmp, [1.01 * dcrit, 0, 0])
+    assert counts(lmp) == [1, 0, 1, 0]
+    # one step (no integrator: nothing moves) hands the rupture to dump local
+    lmp.command("run 1 post no")
+    # a broken facet in tension carries nothing
+    assert np.abs(f).max() == 0.0
+    f = move_and_force(lmp, [3 * dcrit, 1e-6, 0])
+    assert np.abs(f).max() == 0.0
+    # closing (back where the faces are in contact, tangentially where they are): kc delta
+    delta = 1e-7
+    f = move_and_force(lmp, [-delta, 1e-6, 0])
+    assert f[0] == pytest.approx(-KC * delta, rel=1e-9)
+    assert abs(f[1]) < 1e-9 * KC * delta
+    # sliding: mu N, grain 1 dragged along
+    f = move_and_force(lmp, [-delta, 1e-6 + 1e-5, 0])
+    assert f[0] == pytest.approx(-KC * delta, rel=1e-9)
+    assert f[1] == pytest.approx(math.tan(math.radians(PHI_R)) * KC * delta, rel=1e-9)
+    # the rupture was reported once, by dump local: step, ids, mode, position
+    rows = []
+    with open(tmp_path / "breaks.dump") as fh:
+        lines = fh.read().split("\n")
+    for i, line in enumerate(lines):
+        if line.startswith("ITEM: ENTRIES"):
+            j = i + 1
+            while j < len(lines) and lines[j] and not lines[j].startswith("ITEM"):
+                rows.append([float(v) for v in lines[j].split()])
+                j += 1
+    assert len(rows) == 1
+    assert rows[0][1:4] == [1, 2, 1]
+    assert rows[0][4] == pytest.approx(A, rel=1e-3)
+    # restart keeps the broken state and the contact history
+    lmp.command(f"write_restart {tmp_path / 'broken.restart'}")
+    lmp.close()
+    from lammps import lammps
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        l2 = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        l2.commands_string("""read_restart broken.restart
+compute frac all rbsn/fracture
+thermo_style custom step c_frac[1]
+run 0 post no
+""")
+    finally:
+        os.chdir(cwd)
+    assert counts(l2) == [1, 0, 1, 0]
+    f2 = np.array(l2.numpy.extract_atom("f")[int(np.nonzero(l2.numpy.extract_atom("id") == 1)[0][0])][:3])
+    assert f2[0] == pytest.approx(-KC * delta, rel=1e-9)
+    assert f2[1] == pytest.approx(math.tan(math.radians(PHI_R)) * KC * delta, rel=1e-9)
+    l2.close()
+
+
+def test_shear_under_compression_breaks_at_mohr_coulomb(tmp_path):
+    lmp = two_cubes(tmp_path)
+    sn = 20e6
+    dn = -sn * A * A / KN
+    tau = COH + sn * math.tan(math.radians(PHI))
+    ds = tau * A * A / KN    # alpha = 1
+    move_and_force(lmp, [dn, 0.995 * ds, 0])
+    assert counts(lmp) == [0, 0, 0, 1]
+    f = move_and_force(lmp, [dn, 1.005 * ds, 0])
+    assert counts(lmp) == [0, 1, 1, 0]
+    # the normal force carries over; the shear force is cut to mu N
+    assert f[0] == pytest.approx(-sn * A * A, rel=1e-9)
+    assert f[1] == pytest.approx(math.tan(math.radians(PHI_R)) * sn * A * A, rel=1e-9)
+    lmp.close()
+
+
+MAT = dict(E1=50e9, E2=50e9, G12=20e9, nu12=0.25, nu23=0.25)    # isotropic, nu = 0.25
+C11 = 50e9 * 0.75 / (1.25 * 0.5)                                 # 60 GPa
+
+
+def lattice(tmp_path, axis=(0.0, 0.0, 1.0), extra=""):
+    data = tmp_path / "lat.data"
+    data.write_text(cube_lattice(3, 3, 3, a=A, axis=axis))
+    m = MAT
+    return ldemtest.open_lammps(tmp_path, HEAD, data, f"""bond_style rbsn/aniso
+bond_coeff * {E_R} {BREAK}
+fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']}
+compute frac all rbsn/fracture
+thermo_style custom step c_frac[1]
+run 0 post no
+""" + extra)
+
+
+def strain(lmp, eps):
+    """All grains moved with the affine field x -> (I + eps) x (no rotation)."""
+    x = lmp.numpy.extract_atom("x")
+    ids = lmp.numpy.extract_atom("id")
+    for k in range(lmp.extract_global("nlocal")):
+        g = int(ids[k]) - 1
+        i, j, l = g % 3, (g // 3) % 3, g // 9
+        x0 = np.array([(i + 0.5) * A, (j + 0.5) * A, (l + 0.5) * A])
+        x[k][:] = x0 + eps @ x0
+    lmp.command("run 0 post no")
+
+
+def test_rupture_is_decided_on_the_total_facet_force(tmp_path):
+    """Uniaxial strain along x: the x facets carry C11 eps A in total (E_R eps A in the
+    springs).  Between the two thresholds only the total-force criterion breaks them."""
+    eps_total, eps_spring = SIGMA_T / C11, SIGMA_T / E_R
+    assert eps_total < eps_spring
+    lmp = lattice(tmp_path)
+    e = np.zeros((3, 3))
+    e[0, 0] = 0.98 * eps_total
+    strain(lmp, e)
+    assert counts(lmp) == [0, 0, 0, 54]
+    e[0, 0] = 0.5 * (eps_total + eps_spring)
+    strain(lmp, e)
+    # all 18 bonds normal to x break in tension, no other
+    assert counts(lmp) == [18, 0, 18, 36]
+    lmp.close()
+
+
+def test_grain_stress_cleavage_columns(tmp_path):
+    th = math.radians(30.0)
+    a = np.array([math.sin(th), 0.0, math.cos(th)])
+    lmp = lattice(tmp_path, axis=tuple(a), extra="compute gs all grain-stress cleavage 5e6 20e6 25\n"
+                  "variable s10 atom c_gs[10]\nthermo_style custom step c_frac[1]\n")
+    e = np.array([[-1e-4, 0, 0], [0, 0, 0], [0, 0, 2e-5]])
+    strain(lmp, e)
+    lmp.commands_string("compute r all reduce max c_gs[12]\nthermo_style custom step c_r\nrun 0 post no")
+    gs = lmp.numpy.extract_compute("gs", 1, 2)
+    ids = lmp.numpy.extract_atom("id")
+    k = int(np.nonzero(ids == 14)[0][0])    # the centre grain
+    s = gs[k]
+    S = np.array([[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]])
+    # isotropic C: sigma = lambda tr(eps) I + 2 G eps
+    lam, G = 50e9 * 0.25 / (1.25 * 0.5), 20e9
+    Sth = lam * np.trace(e) * np.eye(3) + 2 * G * e
+    # to first order in the strain (the Love-Weber levers are the deformed ones)
+    assert np.abs(S - Sth).max() < 5 * np.abs(e).max() * np.abs(Sth).max()
+    t = S @ a
+    sn = a @ t
+    tau = np.linalg.norm(t - sn * a)
+    assert s[9] == pytest.approx(sn, rel=1e-9)
+    assert s[10] == pytest.approx(tau, rel=1e-9)
+    util = max(sn / 5e6, tau / (20e6 + max(-sn, 0) * math.tan(math.radians(25))))
+    assert s[11] == pytest.approx(util, rel=1e-9)
+    # and the traction is that of C:eps on the plane (compressive, with shear)
+    assert sn == pytest.approx(a @ Sth @ a, rel=1e-3) and sn < 0 and tau > 1e5
+    assert s[6] >= s[7] >= s[8]
+    lmp.close()
+
+
+BAD = [
+    (f"bond_coeff * {E_R} sigma_t 1e6", "needs both sigma_t"),
+    (f"bond_coeff * {E_R} sigma_t 1e6 c 2e6", "needs the contact of its broken facets"),
+    (f"bond_coeff * {E_R} kc 1e9", "only apply to a breakable bond type"),
+    (f"bond_coeff * {E_R} sigma_t 1e6 c 2e6 kc 1e9 phi_r 95", "below 90 degrees"),
+    (f"bond_coeff * {E_R} sigma_t -1 c 2e6 kc 1e9 phi_r 10", "must be a finite number >= 0"),
+    (f"bond_coeff * {E_R} strength 3", "Unknown bond_coeff rbsn/aniso keyword strength"),
+]
+
+
+@pytest.mark.parametrize("line,message", BAD)
+def test_bad_fracture_input(tmp_path, line, message):
+    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
+    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
+                     f"\nbond_style rbsn/aniso\n{line}\nrun 0\n", tmp_path)
+    assert res.returncode != 0
+    assert message in (res.error_message() or ""), res.output[-1500:]
+
+
+def test_bad_grain_stress_and_store_local(tmp_path):
+    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
+    base = HEAD + ldemtest.READ_DATA.format(file="two.data") + "\n"
+    res = run_lammps(base + f"bond_style rbsn/aniso\nbond_coeff * {E_R}\n"
+                     "compute gs all grain-stress cleavage 0 1e6 10\n", tmp_path)
+    assert "must be positive" in (res.error_message() or ""), res.output[-1000:]
+    res = run_lammps(base + "bond_style rbsn/aniso store/local brk 0\n", tmp_path)
+    assert "must be positive" in (res.error_message() or ""), res.output[-1000:]
