@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 using namespace LDEM;
 
@@ -186,4 +187,33 @@ TEST(Fracture, ShearRuptureUnderCompressionKeepsTheNormalForce)
   const double u2[3] = {dn - 1e-8, ds, 0};
   f.contact(u2, F);
   EXPECT_NEAR(F[0], -sn * f.A() - f.cp.kc * 1e-8, 1e-9 * sn * f.A());
+}
+
+TEST(Fracture, FastCriterionAgreesWithTheFormula)
+{
+  // the bond loop's form (no roots, no divisions) against Eq. 1 and 2 as written
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const FractureParams p{14.5e6, 59.8e6, std::tan(21.9 * M_PI / 180.0)};
+  int modes[3] = {0, 0, 0};
+  for (int k = 0; k < 200000; k++) {
+    const double A = 1e-5 * (1.0 + 9.0 * (0.5 + 0.5 * u(gen)));
+    const double F = 2.0 * p.c * A, M = p.sigma_t * std::pow(A, 1.5) / 7.0;
+    const double Fn = F * u(gen), Fs = F * u(gen), Ft = F * u(gen);
+    const double Mn = M * u(gen), Ms = M * u(gen), Mt = M * u(gen);
+    const int a = fracture::check(p, A, Fn, Fs, Ft, Mn, Ms, Mt);
+    const int b = fracture::check_fast(p, 1.0 / A, 1.0 / (A * std::sqrt(A)), Fn, Fs, Ft, Mn, Ms, Mt);
+    if (a != b) {
+      // only where round-off decides: within 1e-12 of a threshold
+      const double s1 = fracture::disk_sigma_max(A, Fn, Ms, Mt) / p.sigma_t - 1.0;
+      const double s2 = fracture::disk_tau_max(A, Fs, Ft, Mn) /
+                            (p.c + (Fn < 0 ? -Fn / A * p.tanphi : 0.0)) - 1.0;
+      EXPECT_TRUE(std::fabs(s1) < 1e-12 || std::fabs(s2) < 1e-12) << k;
+    }
+    modes[a]++;
+  }
+  // the sample covers all three outcomes
+  EXPECT_GT(modes[BOND_INTACT], 1000);
+  EXPECT_GT(modes[BOND_BROKEN_TENSION], 1000);
+  EXPECT_GT(modes[BOND_BROKEN_SHEAR], 1000);
 }

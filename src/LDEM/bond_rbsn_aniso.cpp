@@ -502,8 +502,8 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
             bs[3] = st.Fn; bs[4] = st.Fs; bs[5] = st.Ft;
             bs[6] = st.Mn; bs[7] = st.Ms; bs[8] = st.Mt;
           } else {
-            const int mode =
-                fracture::check(strength[type], rec[REC_AREA], st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
+            const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
+                                                  st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
             if (mode != BOND_INTACT) {
               const double sv[3] = {st.dn, st.ds, st.dt};
               break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
@@ -558,7 +558,7 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
     if (i >= nlocal) continue;
     for (int m = 0; m < atom->num_bond[i]; m++)
       if (atom->bond_atom[i][m] == tag[j])
-        for (int k = REC_STATE; k < REC_SIZE; k++)
+        for (int k : {(int) REC_STATE, (int) REC_GAP, (int) REC_SLIP, (int) REC_SLIP + 1})
           fix_bond_history->update_atom_value(i, m, k, rec[k]);
   }
 
@@ -594,7 +594,8 @@ int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
   const double *bs = bstate[n];
   const double Fn = bs[3] + rbsn::dot(Ff, nl), Fs = bs[4] + rbsn::dot(Ff, sl),
                Ft = bs[5] + rbsn::dot(Ff, tl);
-  const int mode = fracture::check(strength[type], rec[REC_AREA], Fn, Fs, Ft, bs[6], bs[7], bs[8]);
+  const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15], Fn, Fs, Ft,
+                                        bs[6], bs[7], bs[8]);
   if (mode != BOND_INTACT) break_bond(n, a, b, mode, bs, Fn, Fs, Ft);
   return mode;
 }

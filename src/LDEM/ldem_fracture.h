@@ -65,6 +65,21 @@ namespace fracture {
     return BOND_INTACT;
   }
 
+  /* The same criteria without square roots or divisions, for the bond loop:
+     iA = 1/A, iA15 = 1/A^1.5 (stored in the bond record).  Each criterion
+     "a |u| + b >= s" is tested as "r = s - b <= 0 or a^2 u^2 >= r^2". */
+  inline int check_fast(const FractureParams &p, double iA, double iA15, double Fn, double Fs,
+                        double Ft, double Mn, double Ms, double Mt)
+  {
+    const double kI = 4.0 * SQRT_PI * iA15;
+    const double r1 = p.sigma_t - Fn * iA;
+    if (r1 <= 0.0 || kI * kI * (Ms * Ms + Mt * Mt) >= r1 * r1) return BOND_BROKEN_TENSION;
+    const double strength = p.c + (Fn < 0.0 ? -Fn * iA * p.tanphi : 0.0);
+    const double r2 = strength - 2.0 * SQRT_PI * std::fabs(Mn) * iA15;
+    if (r2 <= 0.0 || (Fs * Fs + Ft * Ft) * iA * iA >= r2 * r2) return BOND_BROKEN_SHEAR;
+    return BOND_INTACT;
+  }
+
   /* History at the moment of rupture, chosen so that the facet force is as
      continuous as Coulomb's law allows: a compressed facet keeps its normal
      force (the contact closes at the offset g <= 0), the shear force is kept

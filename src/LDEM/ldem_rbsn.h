@@ -21,6 +21,7 @@
      state             intact (0) or broken in tension (1) or shear (2)
      gap, slip         history of the frictional contact of a broken facet
                        (see ldem_fracture.h)
+     1/A, 1/A^1.5      for the fracture criteria
    Kinematics are exact for large rigid rotations: the arms and the facet
    frame turn with the grains, and the relative rotation is measured from the
    reference relative orientation.
@@ -34,6 +35,7 @@
 namespace LDEM {
 
 enum RecordIndex {
+  // read by the force loop every step: kept together at the front
   REC_KA = 0,
   REC_KJ = 1,
   REC_KSS = 2,
@@ -44,15 +46,18 @@ enum RecordIndex {
   REC_ARMA = 11,
   REC_ARMB = 14,
   REC_Q0 = 17,
-  REC_AREA = 21,
-  REC_H = 22,
-  REC_PA = 23,
-  REC_PB = 26,
-  REC_NB = 29,
-  REC_STATE = 32,
-  REC_GAP = 33,
-  REC_SLIP = 34,
-  REC_SIZE = 36
+  REC_STATE = 21,
+  REC_IA = 22,
+  REC_IA15 = 23,
+  // read by the fictitious stress, the contacts and the output
+  REC_AREA = 24,
+  REC_H = 25,
+  REC_PA = 26,
+  REC_PB = 29,
+  REC_NB = 32,
+  REC_GAP = 35,
+  REC_SLIP = 36,
+  REC_SIZE = 38
 };
 
 namespace rbsn {
@@ -184,6 +189,8 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
     rec[REC_NB + k] = RB[k] * n[0] + RB[3 + k] * n[1] + RB[6 + k] * n[2];
   }
   rec[REC_STATE] = rec[REC_GAP] = rec[REC_SLIP] = rec[REC_SLIP + 1] = 0.0;
+  rec[REC_IA] = 1.0 / area;
+  rec[REC_IA15] = rec[REC_IA] / std::sqrt(area);
 }
 
 /* Spring state of one bond: what the fracture criteria and the output need. */
