@@ -277,6 +277,7 @@ def main():
     ap.add_argument("--grains", type=int, default=10000)
     ap.add_argument("--theta", type=float, default=0.0)
     ap.add_argument("--fem-n", type=int, default=30)
+    ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
     ap.add_argument("--fem-load", choices=["patch", "point"], default="patch")
     ap.add_argument("--figures", default=None,
                     help="copy the PNGs and results.json here (e.g. doc/figures)")
@@ -288,12 +289,12 @@ def main():
         [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
     results = []
     for n, t in cases:
-        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t)
+        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t, seed=args.seed)
         fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
                       gbm["patch"] if args.fem_load == "patch" else None)
         png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
         err, err_far, npts = compare(gbm, fem, t, png)
-        r = dict(theta=t, grains=n, err=err, err_beyond_20mm=err_far, points=npts,
+        r = dict(theta=t, grains=n, seed=args.seed, err=err, err_beyond_20mm=err_far, points=npts,
                  gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"], fem_load=args.fem_load,
                  converged=gbm["converged"])
         print(json.dumps(r), flush=True)
