@@ -45,7 +45,7 @@ def env_for(build):
 
 # ----------------------------------------------------------------------------- GBM
 
-def run_gbm(build, work, grains, theta, seed=1, nprocs=2):
+def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=()):
     from ldemtest import Grains
     env = env_for(build)
     os.makedirs(work, exist_ok=True)
@@ -84,6 +84,8 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2):
            "-var", "size", str(size), "-var", "nsteps", str(nsteps), "-var", "P", str(P)]
     for k, v in MAT.items():
         cmd += ["-var", k, str(v)]
+    for k, v in extra:
+        cmd += ["-var", k, v]
     if nprocs > 1:
         cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
     t1 = time.time()
@@ -278,6 +280,8 @@ def main():
     ap.add_argument("--theta", type=float, default=0.0)
     ap.add_argument("--fem-n", type=int, default=30)
     ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
+    ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                    help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
     ap.add_argument("--fem-load", choices=["patch", "point"], default="patch")
     ap.add_argument("--figures", default=None,
                     help="copy the PNGs and results.json here (e.g. doc/figures)")
@@ -289,12 +293,13 @@ def main():
         [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
     results = []
     for n, t in cases:
-        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t, seed=args.seed)
+        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t, seed=args.seed,
+                      extra=args.var)
         fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
                       gbm["patch"] if args.fem_load == "patch" else None)
         png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
         err, err_far, npts = compare(gbm, fem, t, png)
-        r = dict(theta=t, grains=n, seed=args.seed, err=err, err_beyond_20mm=err_far, points=npts,
+        r = dict(theta=t, grains=n, seed=args.seed, vars=args.var, err=err, err_beyond_20mm=err_far, points=npts,
                  gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"], fem_load=args.fem_load,
                  converged=gbm["converged"])
         print(json.dumps(r), flush=True)

@@ -239,3 +239,33 @@ def test_bad_grain_stress_and_store_local(tmp_path):
     assert "must be positive" in (res.error_message() or ""), res.output[-1000:]
     res = run_lammps(base + "bond_style rbsn/aniso store/local brk 0\n", tmp_path)
     assert "must be positive" in (res.error_message() or ""), res.output[-1000:]
+
+
+def test_contact_radius_gives_no_contact_at_the_start(tmp_path):
+    """pair_style granular on the contact radius of atom_style grain (the largest sphere
+    about the centroid inside the grain) finds no contact in a fresh specimen, bonded
+    pairs excluded or not; with the radii doubled it finds many (the check can fail)."""
+    ldemtest.run_voronoi(["--cylinder", 0.054, 0.135, "--grains", 1000, "--seed", 1,
+                          "--lloyd", 10, "-o", "cyl.data"], tmp_path)
+    counts_ = []
+    for special, scale in (("lj 0 1 1 coul 0 1 1", 1.0), ("lj 1 1 1 coul 1 1 1", 1.0),
+                           ("lj 1 1 1 coul 1 1 1", 2.0)):
+        head = HEAD.replace("comm_modify cutoff 0.05", "comm_modify vel yes cutoff 0.03")
+        head = head.replace("special_bonds lj 0 1 1 coul 0 1 1", f"special_bonds {special}")
+        res = run_lammps(head + ldemtest.READ_DATA.format(file="cyl.data") + f"""
+bond_style rbsn/aniso
+bond_coeff * 68.3e9 {BREAK}
+variable d atom 2*{scale}*radius
+set group all diameter v_d
+pair_style granular
+pair_coeff * * hooke {KC} 0.0 tangential linear_history {KC} 0.0 0.3 damping viscoelastic
+compute nc all contact/atom
+compute tot all reduce sum c_nc
+thermo_style custom step c_tot
+run 0 post no
+print "CONTACTS $(c_tot)"
+""", tmp_path)
+        assert res.returncode == 0, res.output[-2000:]
+        counts_.append(float(res.output.split("CONTACTS ")[-1].split()[0]))
+    assert counts_[0] == 0 and counts_[1] == 0
+    assert counts_[2] > 1000
