@@ -98,7 +98,7 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=()):
     # relaxation, relative to its total settlement
     text = res.stdout.split("v_uz")[-1]
     uz = [float(l.split()[2]) for l in text.split("\n") if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
-    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
+    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch, grains=g,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
 
 
@@ -214,6 +214,27 @@ def fem_at(fem, pts):
     return out
 
 
+def fem_grain_average(fem, grains, ids, samples=400, seed=0):
+    """FEM stress tensor averaged over each grain's volume (reference geometry, Monte
+    Carlo points inside the convex polyhedron): the quantity the GBM's Love-Weber stress
+    is, rather than the point value at the centroid."""
+    from scipy.spatial import Delaunay
+    rng = np.random.default_rng(seed)
+    out = np.zeros((len(ids), 6))
+    for q, gid in enumerate(ids):
+        V = np.array(list(grains.verts[grains.index[int(gid)]].values()))
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        tri = Delaunay(V)
+        pts = np.zeros((0, 3))
+        while len(pts) < samples:
+            p = lo + (hi - lo) * rng.random((4 * samples, 3))
+            pts = np.vstack([pts, p[tri.find_simplex(p) >= 0]])
+        pts = np.clip(pts[:samples], [fem["xs"][0], fem["xs"][0], fem["zs"][0]],
+                      [fem["xs"][-1], fem["xs"][-1], fem["zs"][-1]])
+        out[q] = fem_at(fem, pts).mean(axis=0)
+    return out
+
+
 def sigma3(s):
     """minimum principal stress of rows xx yy zz xy yz zx"""
     out = np.zeros(len(s))
@@ -236,6 +257,9 @@ def compare(gbm, fem, theta, png=None):
     pts = np.column_stack([x[sel], y[sel], z[sel]])
     s3_fem = sigma3(fem_at(fem, pts))
     err = np.sqrt(np.sum((s3_gbm[sel] - s3_fem) ** 2) / np.sum(s3_fem ** 2))
+    # like with like: the FEM stress averaged over each grain, as the GBM's is
+    s3_avg = sigma3(fem_grain_average(fem, gbm["grains"], rows[sel, 0]))
+    err_avg = np.sqrt(np.sum((s3_gbm[sel] - s3_avg) ** 2) / np.sum(s3_avg ** 2))
     far = r_load[sel] > 0.2 * L    # a fixed physical zone: beyond 20 mm of the load
     err_far = np.sqrt(np.sum((s3_gbm[sel][far] - s3_fem[far]) ** 2) / np.sum(s3_fem[far] ** 2))
     if png:
@@ -268,7 +292,7 @@ def compare(gbm, fem, theta, png=None):
                      f"{len(rows)} grains")
         fig.savefig(png, dpi=110)
         plt.close(fig)
-    return err, err_far, int(sel.sum())
+    return err, err_far, int(sel.sum()), err_avg
 
 
 def main():
@@ -298,8 +322,8 @@ def main():
         fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
                       gbm["patch"] if args.fem_load == "patch" else None)
         png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
-        err, err_far, npts = compare(gbm, fem, t, png)
-        r = dict(theta=t, grains=n, seed=args.seed, vars=args.var, err=err, err_beyond_20mm=err_far, points=npts,
+        err, err_far, npts, err_avg = compare(gbm, fem, t, png)
+        r = dict(theta=t, grains=n, seed=args.seed, vars=args.var, err=err, err_grain_average=err_avg, err_beyond_20mm=err_far, points=npts,
                  gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"], fem_load=args.fem_load,
                  converged=gbm["converged"])
         print(json.dumps(r), flush=True)

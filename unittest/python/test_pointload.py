@@ -20,9 +20,10 @@ def test_point_load_small(tmp_path):
     gbm = pointload.run_gbm(build, str(tmp_path / "gbm"), 2500, 0.0)
     assert gbm["converged"] < 1e-6
     fem = pointload.run_fem(str(tmp_path / "fem"), 0.0, 20, gbm["patch"])
-    err, err_far, npts = pointload.compare(gbm, fem, 0.0, str(tmp_path / "pl.png"))
+    err, err_far, npts, err_avg = pointload.compare(gbm, fem, 0.0, str(tmp_path / "pl.png"))
     print(f"point load, 2500 grains, theta 0: relative L2 error {err:.4f} "
-          f"(beyond 20 mm {err_far:.4f}), {npts} grains compared")
+          f"(FEM averaged over the grains {err_avg:.4f}, beyond 20 mm {err_far:.4f}), "
+          f"{npts} grains compared")
     assert npts > 100
-    assert err < 0.10
+    assert err < 0.10 and err_avg < 0.10
     assert os.path.getsize(tmp_path / "pl.png") > 10000
