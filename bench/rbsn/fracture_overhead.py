@@ -10,10 +10,11 @@ Bond and Modify times per step.  Not a test.
 """
 import argparse
 import os
-import re
 import statistics
-import subprocess
-import tempfile
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import benchkit  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--build", default="build")
@@ -22,21 +23,8 @@ ap.add_argument("--steps", type=int, default=1000)
 ap.add_argument("--repeat", type=int, default=3)
 args = ap.parse_args()
 build = os.path.abspath(args.build)
-env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-           LD_LIBRARY_PATH=build)
-work = tempfile.mkdtemp(prefix="ldem_frbench_")
-L = 0.05 * (args.grains / 1000) ** (1 / 3)
-subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
-                str(args.grains), "--seed", "1", "--quiet", "-o", "g.data"], cwd=work, check=True,
-               env=env)
-BASE = f"""units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify cutoff {0.4 * L}
-special_bonds lj 0 1 1 coul 0 1 1
-read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
-bond_style rbsn/aniso
+env, work, L = benchkit.box(build, args.grains, "ldem_frbench_")
+BASE = benchkit.head(L) + f"""bond_style rbsn/aniso
 bond_coeff * 50e9 {{coeff}}
 {{fix}}
 fix 1 all nve/grain
@@ -51,21 +39,10 @@ cases = {"(a) unbreakable": ("", ""), "(b) breakable, none breaks": (STRONG, "")
          "(d) unbreakable + fictitious": ("", FIX), "(c) breakable + fictitious": (STRONG, FIX)}
 
 
-def timing(script):
-    with open(f"{work}/in.b", "w") as f:
-        f.write(script)
-    subprocess.run([f"{build}/lmp", "-in", "in.b", "-log", "none", "-screen", "screen.txt"],
-                   cwd=work, check=True, env=env, capture_output=True)
-    text = open(f"{work}/screen.txt").read()
-    get = lambda name: float(re.search(rf"^{name}\s*\|\s*\S+\s*\|\s*(\S+)", text, re.M).group(1))
-    loop = float(re.search(r"Loop time of (\S+)", text).group(1))
-    return get("Bond"), get("Modify"), loop
-
-
 res = {k: [] for k in cases}
 for rep in range(args.repeat):
     for k, (coeff, fix) in cases.items():
-        res[k].append(timing(BASE.format(coeff=coeff, fix=fix)))
+        res[k].append(benchkit.timing(build, env, work, BASE.format(coeff=coeff, fix=fix)))
 print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}")
 for k, v in res.items():
     b, m, l = (statistics.median(r[i] for r in v) for i in range(3))

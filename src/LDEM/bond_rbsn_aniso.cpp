@@ -564,15 +564,14 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
 
   // with newton off a bond across ranks breaks on both: report it where A is owned
   if (fix_store_local && (force->newton_bond || a < nlocal)) {
-    double armA[3], armB[3], data[7];
-    rbsn::matvec(rotmat[a], rec + REC_ARMA, armA);
-    rbsn::matvec(rotmat[b], rec + REC_ARMB, armB);
+    FacetKinematics fk;
+    facet_kinematics(rec, atom->x[a], atom->x[b], rotmat[a], rotmat[b], fk);
+    double data[7];
     data[0] = (double) update->ntimestep;
     data[1] = (double) tag[a];
     data[2] = (double) tag[b];
     data[3] = (double) mode;
-    for (int k = 0; k < 3; k++)
-      data[4 + k] = 0.5 * (atom->x[a][k] + armA[k] + atom->x[b][k] + armB[k]);
+    for (int k = 0; k < 3; k++) data[4 + k] = atom->x[a][k] + fk.lA[k];
     fix_store_local->add_data(data, a, b);
   }
 }
@@ -587,13 +586,11 @@ int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
   const int type = neighbor->bondlist[n][2];
   if (!breakable[type]) return BOND_INTACT;
   const double *rec = fix_bond_history->bondstore[n];
-  double nl[3], sl[3], tl[3];
-  rbsn::matvec(rotmat[a], rec + REC_N, nl);
-  rbsn::matvec(rotmat[a], rec + REC_S, sl);
-  rbsn::cross(nl, sl, tl);
+  FacetKinematics fk;
+  facet_kinematics(rec, atom->x[a], atom->x[b], rotmat[a], rotmat[b], fk);
   const double *bs = bstate[n];
-  const double Fn = bs[3] + rbsn::dot(Ff, nl), Fs = bs[4] + rbsn::dot(Ff, sl),
-               Ft = bs[5] + rbsn::dot(Ff, tl);
+  const double Fn = bs[3] + rbsn::dot(Ff, fk.nl), Fs = bs[4] + rbsn::dot(Ff, fk.sl),
+               Ft = bs[5] + rbsn::dot(Ff, fk.tl);
   const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15], Fn, Fs, Ft,
                                         bs[6], bs[7], bs[8]);
   if (mode != BOND_INTACT) break_bond(n, a, b, mode, bs, Fn, Fs, Ft);
@@ -698,10 +695,10 @@ void BondRBSNAniso::grain_stress_tally(double **S)
       rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a], quat[b], F,
                 TA, TB);
     // the force acts at the midpoint of the two facet points
-    double armA[3], armB[3], pm[3];
-    rbsn::matvec(rotmat[a], rec + REC_ARMA, armA);
-    rbsn::matvec(rotmat[b], rec + REC_ARMB, armB);
-    for (int k = 0; k < 3; k++) pm[k] = 0.5 * (x[a][k] + armA[k] + x[b][k] + armB[k]);
+    FacetKinematics fk;
+    facet_kinematics(rec, x[a], x[b], rotmat[a], rotmat[b], fk);
+    double pm[3];
+    for (int k = 0; k < 3; k++) pm[k] = x[a][k] + fk.lA[k];
     if (newton || a < nlocal) rbsn::love_weber_tally(S[a], 1.0, F, pm, x[a]);
     if (newton || b < nlocal) rbsn::love_weber_tally(S[b], -1.0, F, pm, x[b]);
   }

@@ -26,7 +26,7 @@ using namespace FixConst;
 using namespace LDEM;
 
 // per grain: the estimator sums S (9) and M (9), and the number of broken bonds
-static constexpr int NACC = 19;
+static constexpr int ACC_BROKEN = 18, NACC = 19;
 
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
@@ -239,8 +239,8 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (tag[a] > tag[b]) std::swap(a, b);
     if (frac && rec[REC_STATE] != BOND_INTACT) {
       // broken facets leave the estimate; count them for the conditioning test
-      if (newton || a < nlocal) acc[a][18] += 1.0;
-      if (newton || b < nlocal) acc[b][18] += 1.0;
+      if (newton || a < nlocal) acc[a][ACC_BROKEN] += 1.0;
+      if (newton || b < nlocal) acc[b][ACC_BROKEN] += 1.0;
       continue;
     }
     const double w = rec[REC_KA];    // A/h
@@ -308,7 +308,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     }
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
-    const double cmax = acc[i][18] > 0.0 ? MIN(condmax, condbroken) : condmax;
+    const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
     if (!(det > 0.0) || nM * nMi > cmax * cmax * det * det) {
       skipped++;
       continue;

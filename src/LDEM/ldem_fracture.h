@@ -145,31 +145,16 @@ namespace fracture {
 inline double rbsn_contact(double *rec, const ContactParams &cp, const double *xA, const double *xB,
                            const double *RA, const double *RB, double *F, double *TA, double *TB)
 {
-  using namespace rbsn;
-  double armA[3], armB[3], nl[3], sl[3], tl[3];
-  matvec(RA, rec + REC_ARMA, armA);
-  matvec(RB, rec + REC_ARMB, armB);
-  matvec(RA, rec + REC_N, nl);
-  matvec(RA, rec + REC_S, sl);
-  cross(nl, sl, tl);
-  double d[3], lA[3], lB[3];
-  for (int k = 0; k < 3; k++) {
-    const double pa = xA[k] + armA[k], pb = xB[k] + armB[k];
-    d[k] = pb - pa;
-    const double pm = 0.5 * (pa + pb);
-    lA[k] = pm - xA[k];
-    lB[k] = pm - xB[k];
-  }
-  const double dn = dot(d, nl), ds = dot(d, sl), dt = dot(d, tl);
+  FacetKinematics fk;
+  facet_kinematics(rec, xA, xB, RA, RB, fk);
+  const double dn = rbsn::dot(fk.d, fk.nl), ds = rbsn::dot(fk.d, fk.sl),
+               dt = rbsn::dot(fk.d, fk.tl);
   double Fs, Ft;
   const double Fn = fracture::contact_law(cp, dn, ds, dt, rec[REC_GAP], rec + REC_SLIP,
                                           rec + REC_SLIP + 1, &Fs, &Ft);
-  for (int k = 0; k < 3; k++) F[k] = Fn * nl[k] + Fs * sl[k] + Ft * tl[k];
-  double c[3];
-  cross(lA, F, c);
-  for (int k = 0; k < 3; k++) TA[k] = c[k];
-  cross(lB, F, c);
-  for (int k = 0; k < 3; k++) TB[k] = -c[k];
+  for (int k = 0; k < 3; k++) F[k] = Fn * fk.nl[k] + Fs * fk.sl[k] + Ft * fk.tl[k];
+  const double none[3] = {0.0, 0.0, 0.0};    // a contact transmits no moment
+  facet_torques(fk, F, none, TA, TB);
   double e = 0.0;
   if (Fn < 0.0) e += 0.5 * Fn * Fn / cp.kc;
   if (cp.kt > 0.0) e += 0.5 * (Fs * Fs + Ft * Ft) / cp.kt;

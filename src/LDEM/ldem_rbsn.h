@@ -193,6 +193,47 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
   rec[REC_IA15] = rec[REC_IA] / std::sqrt(area);
 }
 
+/* Kinematics of the two facet points of a bond record (shared by the spring
+   kernel, the broken-facet contact and the bond style's bookkeeping):
+   facet frame (n, s, t = n x s, lab), the jump d = (x_B + l_B) - (x_A + l_A) of
+   the two material points, and the levers from the centres to their midpoint,
+   where the forces act. */
+struct FacetKinematics {
+  double nl[3], sl[3], tl[3];
+  double d[3];
+  double lA[3], lB[3];
+};
+
+inline void facet_kinematics(const double *rec, const double *xA, const double *xB,
+                             const double *RA, const double *RB, FacetKinematics &fk)
+{
+  using namespace rbsn;
+  double armA[3], armB[3];
+  matvec(RA, rec + REC_ARMA, armA);
+  matvec(RB, rec + REC_ARMB, armB);
+  matvec(RA, rec + REC_N, fk.nl);
+  matvec(RA, rec + REC_S, fk.sl);
+  cross(fk.nl, fk.sl, fk.tl);
+  for (int k = 0; k < 3; k++) {
+    fk.d[k] = (xB[k] + armB[k]) - (xA[k] + armA[k]);
+    const double pm = 0.5 * (xA[k] + armA[k] + xB[k] + armB[k]);
+    fk.lA[k] = pm - xA[k];
+    fk.lB[k] = pm - xB[k];
+  }
+}
+
+/* Torques of a force F on A (-F on B) at the facet-point midpoint and a
+   moment M on A (-M on B). */
+inline void facet_torques(const FacetKinematics &fk, const double *F, const double *M,
+                          double *TA, double *TB)
+{
+  double c[3];
+  rbsn::cross(fk.lA, F, c);
+  for (int k = 0; k < 3; k++) TA[k] = c[k] + M[k];
+  rbsn::cross(fk.lB, F, c);
+  for (int k = 0; k < 3; k++) TB[k] = -c[k] - M[k];
+}
+
 /* Spring state of one bond: what the fracture criteria and the output need. */
 struct BondState {
   double dn, ds, dt;       // displacement jump at the facet, facet frame
@@ -211,17 +252,12 @@ inline double rbsn_bond(const double *rec, double E, double alpha, const double 
                         BondState *state = nullptr)
 {
   using namespace rbsn;
-  double armA[3], armB[3], nl[3], sl[3], tl[3];
-  matvec(RA, rec + REC_ARMA, armA);
-  matvec(RB, rec + REC_ARMB, armB);
-  matvec(RA, rec + REC_N, nl);
-  matvec(RA, rec + REC_S, sl);
-  cross(nl, sl, tl);
+  FacetKinematics fk;
+  facet_kinematics(rec, xA, xB, RA, RB, fk);
+  const double *nl = fk.nl, *sl = fk.sl, *tl = fk.tl;
 
   // displacement jump of the two material points at the facet centroid
-  double d[3];
-  for (int k = 0; k < 3; k++) d[k] = (xB[k] + armB[k]) - (xA[k] + armA[k]);
-  const double dn = dot(d, nl), ds = dot(d, sl), dt = dot(d, tl);
+  const double dn = dot(fk.d, nl), ds = dot(fk.d, sl), dt = dot(fk.d, tl);
 
   const double kn = E * rec[REC_KA], ks = alpha * kn;
   const double Fn = kn * dn, Fs = ks * ds, Ft = ks * dt;
@@ -243,17 +279,9 @@ inline double rbsn_bond(const double *rec, double E, double alpha, const double 
 
   // lab-frame moment on A; forces act at the midpoint of the two facet points
   // so that the pair conserves angular momentum exactly
-  double M[3], lA[3], lB[3], c[3];
-  for (int k = 0; k < 3; k++) {
-    M[k] = Mn * nl[k] + Ms * sl[k] + Mt * tl[k];
-    const double pm = 0.5 * (xA[k] + armA[k] + xB[k] + armB[k]);
-    lA[k] = pm - xA[k];
-    lB[k] = pm - xB[k];
-  }
-  cross(lA, F, c);
-  for (int k = 0; k < 3; k++) TA[k] = c[k] + M[k];
-  cross(lB, F, c);
-  for (int k = 0; k < 3; k++) TB[k] = -c[k] - M[k];
+  double M[3];
+  for (int k = 0; k < 3; k++) M[k] = Mn * nl[k] + Ms * sl[k] + Mt * tl[k];
+  facet_torques(fk, F, M, TA, TB);
 
   if (state) {
     *state = {dn, ds, dt, thn, ths, tht, Fn, Fs, Ft, Mn, Ms, Mt};

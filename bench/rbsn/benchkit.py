@@ -1,0 +1,45 @@
+"""Shared pieces of the overhead benchmarks in bench/rbsn (not a benchmark itself):
+a Voronoi box of N grains and one timed LAMMPS run read from LAMMPS' own breakdown."""
+import os
+import re
+import subprocess
+import tempfile
+
+
+def box(build, grains, prefix):
+    """ldem-voronoi box of `grains` grains (seed 1) in a fresh directory.
+    Returns (env, work directory, box edge L)."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               LD_LIBRARY_PATH=build)
+    work = tempfile.mkdtemp(prefix=prefix)
+    L = 0.05 * (grains / 1000) ** (1 / 3)
+    subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
+                    str(grains), "--seed", "1", "--quiet", "-o", "g.data"], cwd=work,
+                   check=True, env=env)
+    return env, work, L
+
+
+def head(L):
+    """Input lines up to read_data of g.data."""
+    return f"""units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff {0.4 * L}
+special_bonds lj 0 1 1 coul 0 1 1
+read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
+"""
+
+
+def timing(build, env, work, script, nprocs=1):
+    """Run `script`; returns LAMMPS' Bond and Modify times and the loop time (s)."""
+    with open(f"{work}/in.b", "w") as f:
+        f.write(script)
+    cmd = [f"{build}/lmp", "-in", "in.b", "-log", "none", "-screen", "screen.txt"]
+    if nprocs > 1:
+        cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
+    subprocess.run(cmd, cwd=work, check=True, env=env, capture_output=True)
+    text = open(f"{work}/screen.txt").read()
+    get = lambda name: float(re.search(rf"^{name}\s*\|\s*\S+\s*\|\s*(\S+)", text, re.M).group(1))
+    loop = float(re.search(r"Loop time of (\S+)", text).group(1))
+    return get("Bond"), get("Modify"), loop
