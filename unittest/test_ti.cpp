@@ -121,3 +121,35 @@ TEST(TIElasticity, ApparentModulusTable)
   for (int i = 0; i < 7; i++)
     EXPECT_NEAR(ti_apparent_modulus(ASAN, i * 15.0 * M_PI / 180.0) / 1e9, want[i], 0.006);
 }
+
+TEST(TIElasticity, AcousticTractionMatchesStressOfRankOneGradient)
+{
+  // ti_acoustic(a, n, v) must be ((C - E_R I) : sym(v n)) . n, and symmetric in v (the
+  // acoustic tensor of a symmetric stiffness is symmetric): checked against ti_stress
+  for (const TIConstants &c : {PL, ASAN}) {
+    const TIStiffness k = ti_stiffness(c);
+    for (int trial = 0; trial < 20; trial++) {
+      const double t1 = 0.37 * trial, t2 = 1.3 * trial + 0.2, t3 = 0.71 * trial + 1.1;
+      const Eigen::Vector3d a = Eigen::Vector3d(std::sin(t1), std::cos(t1) * std::sin(t2), std::cos(t2)).normalized();
+      const Eigen::Vector3d n = Eigen::Vector3d(std::cos(t3), std::sin(t3) * std::cos(t1), -std::sin(t2)).normalized();
+      const Eigen::Vector3d v(1e-4 * std::sin(t2 + 0.3), -2e-4 * std::cos(t3), 0.5e-4 * std::sin(t1 - 1.0));
+      const Eigen::Vector3d w(-0.3e-4, 1.2e-4 * std::sin(t3), 0.8e-4);
+      for (double eref : {0.0, 30e9, 70e9}) {
+        double e[9], s[9], out[3];
+        for (int i = 0; i < 3; i++)
+          for (int j = 0; j < 3; j++) e[3 * i + j] = 0.5 * (v[i] * n[j] + n[i] * v[j]);
+        ti_stress(k, a.data(), e, eref, s);
+        ti_acoustic(k, a.data(), n.data(), v.data(), eref, out);
+        for (int i = 0; i < 3; i++) {
+          const double want = s[3 * i] * n[0] + s[3 * i + 1] * n[1] + s[3 * i + 2] * n[2];
+          EXPECT_NEAR(out[i], want, 1e-12 * k.C22 * v.norm());
+        }
+        double ow[3];
+        ti_acoustic(k, a.data(), n.data(), w.data(), eref, ow);
+        const double wQv = w[0] * out[0] + w[1] * out[1] + w[2] * out[2];
+        const double vQw = v[0] * ow[0] + v[1] * ow[1] + v[2] * ow[2];
+        EXPECT_NEAR(wQv, vQw, 1e-12 * k.C22 * v.norm() * w.norm());
+      }
+    }
+  }
+}

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Cost of fix fictitious-stress per step over plain rbsn/aniso: two runs on the same
-grains, alternated and repeated (noisy machine): plain bonds, and bonds + fix
-fictitious-stress.  Reports LAMMPS' Bond and Modify times per step.  A scene without the
+grains, alternated and repeated (noisy machine): plain bonds, bonds + fix
+fictitious-stress (averaged facet force), and bonds + the fix with the compact facet force.  Reports LAMMPS' Bond and Modify times per step.  A scene without the
 fix runs no fictitious-stress code at all (the bond style has none).  Not a test.
 
     bench/rbsn/fictitious_overhead.py --build build [--grains 10000] [--steps 1000]
@@ -33,7 +33,8 @@ thermo 100000
 run {args.steps}
 """
 FIX = "fix fs {group} fictitious-stress 30e9 70e9 20e9 0.2 0.3 axis 0 0 1"
-cases = {"rbsn/aniso only": "", "+ fictitious-stress": FIX.format(group="all")}
+cases = {"rbsn/aniso only": "", "+ fictitious-stress": FIX.format(group="all"),
+         "+ fictitious-stress force compact": FIX.format(group="all") + " force compact"}
 
 
 res = {k: [] for k in cases}

@@ -27,18 +27,22 @@ using namespace LDEM;
 
 // per grain: the estimator sums S (9) and M (9), and the number of broken bonds
 static constexpr int ACC_BROKEN = 18, NACC = 19;
+// facet-force forms (fix argument 'force')
+enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2 };
+// per grain, compact form: lab-frame G (9), lab-frame axis (3), has-estimate flag (1)
+static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
      axis ax ay az           isotropy-plane normal for all grains (lab frame)
-     force average|lever     facet force from the two grains' stresses
+     force average|compact|lever   facet force from the two grains' stresses
      cond C                  largest condition number of a grain's estimator
      cond/broken C           the same for a grain with broken bonds (default 25)
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), E_R(0.0), consistent(0), condmax(1e8), condbroken(25.0), nmax(0), acc(nullptr),
-    sf(nullptr), nskipped(0), avec(nullptr), bond(nullptr)
+    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE), condmax(1e8), condbroken(25.0), nmax(0),
+    acc(nullptr), sf(nullptr), gl(nullptr), nskipped(0), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -78,11 +82,14 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "force") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress force", error);
       if (strcmp(arg[iarg + 1], "average") == 0)
-        consistent = 0;
+        fmode = FORCE_AVERAGE;
+      else if (strcmp(arg[iarg + 1], "compact") == 0)
+        fmode = FORCE_COMPACT;
       else if (strcmp(arg[iarg + 1], "lever") == 0)
-        consistent = 1;
+        fmode = FORCE_LEVER;
       else
-        error->all(FLERR, "Fix fictitious-stress force must be 'average' or 'lever', not {}",
+        error->all(FLERR,
+                   "Fix fictitious-stress force must be 'average', 'compact' or 'lever', not {}",
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "cond") == 0) {
@@ -105,7 +112,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   global_freq = 1;
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
-  comm_forward = 6;
+  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : 6;
   comm_reverse = NACC;
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
@@ -121,6 +128,7 @@ FixFictitiousStress::~FixFictitiousStress()
 {
   memory->destroy(acc);
   memory->destroy(sf);
+  memory->destroy(gl);
 }
 
 int FixFictitiousStress::setmask()
@@ -171,8 +179,10 @@ void FixFictitiousStress::grow()
     nmax = atom->nmax;
     memory->destroy(acc);
     memory->destroy(sf);
+    memory->destroy(gl);
     memory->create(acc, nmax, NACC, "fictitious-stress:acc");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
+    if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
   }
 }
 
@@ -193,18 +203,19 @@ void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
 
 template <int FRAC> void FixFictitiousStress::dispatch(int newton, int vflag)
 {
+  if (fmode == FORCE_COMPACT) dispatch_mode<FORCE_COMPACT, FRAC>(newton, vflag);
+  else if (fmode == FORCE_LEVER) dispatch_mode<FORCE_LEVER, FRAC>(newton, vflag);
+  else dispatch_mode<FORCE_AVERAGE, FRAC>(newton, vflag);
+}
+
+template <int MODE, int FRAC> void FixFictitiousStress::dispatch_mode(int newton, int vflag)
+{
   if (vflag) {
-    if (newton) {
-      if (consistent) apply_forces<1, 1, 1, FRAC>(); else apply_forces<1, 0, 1, FRAC>();
-    } else {
-      if (consistent) apply_forces<0, 1, 1, FRAC>(); else apply_forces<0, 0, 1, FRAC>();
-    }
+    if (newton) apply_forces<1, MODE, 1, FRAC>();
+    else apply_forces<0, MODE, 1, FRAC>();
   } else {
-    if (newton) {
-      if (consistent) apply_forces<1, 1, 0, FRAC>(); else apply_forces<1, 0, 0, FRAC>();
-    } else {
-      if (consistent) apply_forces<0, 1, 0, FRAC>(); else apply_forces<0, 0, 0, FRAC>();
-    }
+    if (newton) apply_forces<1, MODE, 0, FRAC>();
+    else apply_forces<0, MODE, 0, FRAC>();
   }
 }
 
@@ -285,8 +296,10 @@ void FixFictitiousStress::compute_strain_and_stress()
   }
 
   bigint skipped = 0;
+  const int compact = fmode == FORCE_COMPACT;
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
+    if (compact) gl[i][GL_OK] = 0.0;
     if (!(atom->mask[i] & groupbit)) continue;
     // M^-1 by cofactors; Frobenius condition number (an upper bound of the 2-norm one)
     const double *S = acc[i], *M = acc[i] + 9;
@@ -338,6 +351,18 @@ void FixFictitiousStress::compute_strain_and_stress()
     sf[i][3] = sl[1];
     sf[i][4] = sl[2];
     sf[i][5] = sl[5];
+    if (compact) {
+      // lab-frame gradient R G R^T and axis R a: the facets correct the normal part of G
+      double *g = gl[i];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          t[3 * p + q] = G[3 * p] * R[3 * q] + G[3 * p + 1] * R[3 * q + 1] + G[3 * p + 2] * R[3 * q + 2];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          g[3 * p + q] = R[3 * p] * t[q] + R[3 * p + 1] * t[3 + q] + R[3 * p + 2] * t[6 + q];
+      rbsn::matvec(R, avec->axis[i], g + GL_AXIS);
+      g[GL_OK] = 1.0;
+    }
   }
   MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   comm->forward_comm(this);    // sf: 6 values per grain
@@ -347,6 +372,7 @@ void FixFictitiousStress::compute_strain_and_stress()
    fictitious facet force on A (B gets -F) and its point of application
 ------------------------------------------------------------------------- */
 
+template <int MODE>
 void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm) const
 {
   double **x = atom->x;
@@ -362,14 +388,7 @@ void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm
     out[1] = S[3] * v[0] + S[1] * v[1] + S[5] * v[2];
     out[2] = S[4] * v[0] + S[5] * v[1] + S[2] * v[2];
   };
-  if (!consistent) {
-    double nl[3], fa[3], fb[3];
-    rbsn::matvec(rot[a], rec + REC_N, nl);
-    sdot(Sa, nl, fa);
-    sdot(Sb, nl, fb);
-    const double half_area = 0.5 * rec[REC_AREA];
-    for (int k = 0; k < 3; k++) F[k] = half_area * (fa[k] + fb[k]);
-  } else {
+  if (MODE == FORCE_LEVER) {
     // levers from the nuclei to the facet centroid
     double la[3], lb[3], va[3], vb[3], fa[3], fb[3];
     for (int k = 0; k < 3; k++) {
@@ -382,10 +401,44 @@ void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm
     sdot(Sb, lb, fb);
     const double w = rec[REC_KA];    // A/h
     for (int k = 0; k < 3; k++) F[k] = w * (fa[k] - fb[k]);
+    return;
   }
+  double nl[3], fa[3], fb[3];
+  rbsn::matvec(rot[a], rec + REC_N, nl);
+  sdot(Sa, nl, fa);
+  sdot(Sb, nl, fb);
+  if (MODE == FORCE_COMPACT) {
+    // The normal derivative of the displacement at the facet is the nucleus jump D/h - n
+    // (the Voronoi nucleus segment is normal to the facet: a two-point gradient, exact for
+    // affine fields and second-order at the facet midpoint). Each grain's traction keeps
+    // its estimate's tangential part and replaces the normal part G n by the jump:
+    //   t_X = sigma_X n + (C_X - E_R I) : sym(delta_X n) . n,  delta_X = D/h - n - G_X n
+    const double *ga = gl[a], *gb = gl[b];
+    double NA[3], NB[3], nb[3], D[3];
+    rbsn::matvec(rot[a], rec + REC_PA, NA);
+    rbsn::matvec(rot[b], rec + REC_PB, NB);
+    rbsn::matvec(rot[b], rec + REC_NB, nb);
+    const double ih = 1.0 / rec[REC_H];
+    for (int k = 0; k < 3; k++) D[k] = ih * ((x[b][k] + NB[k]) - (x[a][k] + NA[k]));
+    double d[3], t[3];
+    if (ga[GL_OK] != 0.0) {
+      for (int k = 0; k < 3; k++)
+        d[k] = D[k] - nl[k] - (ga[3 * k] * nl[0] + ga[3 * k + 1] * nl[1] + ga[3 * k + 2] * nl[2]);
+      ti_acoustic(C, ga + GL_AXIS, nl, d, E_R, t);
+      for (int k = 0; k < 3; k++) fa[k] += t[k];
+    }
+    if (gb[GL_OK] != 0.0) {
+      for (int k = 0; k < 3; k++)
+        d[k] = D[k] - nb[k] - (gb[3 * k] * nb[0] + gb[3 * k + 1] * nb[1] + gb[3 * k + 2] * nb[2]);
+      ti_acoustic(C, gb + GL_AXIS, nb, d, E_R, t);
+      for (int k = 0; k < 3; k++) fb[k] += t[k];
+    }
+  }
+  const double half_area = 0.5 * rec[REC_AREA];
+  for (int k = 0; k < 3; k++) F[k] = half_area * (fa[k] + fb[k]);
 }
 
-template <int NEWTON, int CONSISTENT, int VFLAG, int FRAC>
+template <int NEWTON, int MODE, int VFLAG, int FRAC>
 void FixFictitiousStress::apply_forces()
 {
   double **bondstore = bond->history()->bondstore;
@@ -405,7 +458,7 @@ void FixFictitiousStress::apply_forces()
     if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
-    facet_force(n, a, b, F, pm);
+    facet_force<MODE>(n, a, b, F, pm);
     // rupture on the total facet force; a failed facet gets no fictitious force
     if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     if (NEWTON || a < nlocal) {
@@ -441,6 +494,13 @@ void FixFictitiousStress::apply_forces()
 
 void FixFictitiousStress::grain_stress_tally(double **S)
 {
+  if (fmode == FORCE_COMPACT) tally<FORCE_COMPACT>(S);
+  else if (fmode == FORCE_LEVER) tally<FORCE_LEVER>(S);
+  else tally<FORCE_AVERAGE>(S);
+}
+
+template <int MODE> void FixFictitiousStress::tally(double **S)
+{
   tagint *tag = atom->tag;
   double **x = atom->x;
   int **bondlist = neighbor->bondlist;
@@ -456,7 +516,7 @@ void FixFictitiousStress::grain_stress_tally(double **S)
     if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (tag[a] > tag[b]) std::swap(a, b);
-    facet_force(n, a, b, F, pm);
+    facet_force<MODE>(n, a, b, F, pm);
     if (newton || a < nlocal) rbsn::love_weber_tally(S[a], 1.0, F, pm, x[a]);
     if (newton || b < nlocal) rbsn::love_weber_tally(S[b], -1.0, F, pm, x[b]);
   }
@@ -475,6 +535,9 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
   int m = 0;
   for (int i = 0; i < n; i++)
     for (int k = 0; k < 6; k++) buf[m++] = sf[list[i]][k];
+  if (fmode == FORCE_COMPACT)
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < NGL; k++) buf[m++] = gl[list[i]][k];
   return m;
 }
 
@@ -483,6 +546,9 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   for (int i = first; i < first + n; i++)
     for (int k = 0; k < 6; k++) sf[i][k] = buf[m++];
+  if (fmode == FORCE_COMPACT)
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < NGL; k++) gl[i][k] = buf[m++];
 }
 
 int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
@@ -502,5 +568,5 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 
 double FixFictitiousStress::memory_usage()
 {
-  return (double) nmax * (NACC + 6) * sizeof(double);
+  return (double) nmax * (NACC + 6 + (fmode == FORCE_COMPACT ? NGL : 0)) * sizeof(double);
 }

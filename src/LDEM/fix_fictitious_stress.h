@@ -8,7 +8,9 @@
    affine fields, also at free surfaces), the fictitious stress
    sigma_f = (C - E_R I) : eps with C the TI stiffness about the grain's
    isotropy-plane normal, and on every bond the facet force from the two
-   grains' fictitious stresses (averaged, or the nucleus-lever form).
+   grains' fictitious stresses (averaged; averaged with the normal gradient
+   taken from the facet's own nucleus jump, "compact"; or the nucleus-lever
+   form).
    Applied before LAMMPS' reverse communication, so ghost contributions are
    summed by LAMMPS and fix damping/cundall sees the total force.
    Doc: doc/fix_fictitious_stress.rst
@@ -52,12 +54,14 @@ class FixFictitiousStress : public Fix {
   LDEM::TIConstants ti;
   LDEM::TIStiffness C;
   double E_R;
-  int consistent;     // 0: averaged facet stress, 1: nucleus-lever form
+  int fmode;          // facet force: FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds
   int nmax;
   double **acc;       // per grain: S (9) and M (9) sums of the estimator, broken bonds (1)
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
+  double **gl;        // per grain (compact form only): G (9) and axis (3) in the lab frame,
+                      // 1 if the grain has an estimate (13 values)
   bigint nskipped;    // grains without a usable strain estimate (last step)
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
@@ -65,8 +69,10 @@ class FixFictitiousStress : public Fix {
   void grow();
   void compute_strain_and_stress();
   template <int FRAC> void dispatch(int newton, int vflag);
-  template <int NEWTON, int CONSISTENT, int VFLAG, int FRAC> void apply_forces();
-  void facet_force(int n, int a, int b, double *F, double *pm) const;
+  template <int MODE, int FRAC> void dispatch_mode(int newton, int vflag);
+  template <int NEWTON, int MODE, int VFLAG, int FRAC> void apply_forces();
+  template <int MODE> void facet_force(int n, int a, int b, double *F, double *pm) const;
+  template <int MODE> void tally(double **S);
 };
 
 }    // namespace LAMMPS_NS

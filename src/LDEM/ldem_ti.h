@@ -93,6 +93,23 @@ inline void ti_stress(const TIStiffness &k, const double *a, const double *e, do
     }
 }
 
+/* ((C - eref I) : sym(v (x) n)) . n for axis a and unit n: the traction on a plane of
+   normal n produced by a displacement gradient v (x) n (the acoustic tensor of C - eref I
+   applied to v), without forming the stress */
+inline void ti_acoustic(const TIStiffness &k, const double *a, const double *n, const double *v,
+                        double eref, double *out)
+{
+  const double vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+  const double va = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
+  const double na = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+  const double m = 2.0 * (k.muL - k.muT);
+  const double h = 0.5 * (2.0 * k.muT - eref);
+  const double cv = h + 0.5 * m * na * na;
+  const double cn = k.lam * vn + h * vn + k.ac * va * na + 0.5 * m * va * na;
+  const double ca = k.ac * vn * na + k.bc * va * na * na + 0.5 * m * (vn * na + va);
+  for (int i = 0; i < 3; i++) out[i] = cv * v[i] + cn * n[i] + ca * a[i];
+}
+
 /* apparent Young's modulus at angle beta between the load and the normal */
 inline double ti_apparent_modulus(const TIConstants &c, double beta)
 {

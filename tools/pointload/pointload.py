@@ -4,8 +4,11 @@ solution (CalculiX), after the paper's section 3.1.
 
 Problem (SI units): cube of side L = 0.1 m centred at the origin; bottom face z = -L/2
 clamped (FEM: its nodes fixed; GBM: the grains touching it held fixed); a vertical point
-load P = 1 kN downward at the centre of the top face (FEM: one node; GBM: the grain under
-that point); all other faces free.  Material: E1 = 30, E2 = 70, G12 = 20 GPa, nu12 = 0.2,
+load P = 1 kN downward at the centre of the top face; all other faces free.  The GBM applies
+P to the grain under that point (a rigid body); the FEM by default makes its nodes inside
+that grain's polyhedron one rigid body (CalculiX *RIGID BODY) and applies P at the grain's
+centroid, so that both solve the same problem (--fem-load patch: uniform pressure on the
+grain's top face; --fem-load point: one node).  Material: E1 = 30, E2 = 70, G12 = 20 GPa, nu12 = 0.2,
 nu23 = 0.3 (index 1 = normal of the isotropy plane), E_RBSN = E1.  The isotropy plane makes
 the angle theta with the vertical: normal a = (cos theta, 0, sin theta), so theta = 0 is a
 vertical plane and theta = 90 a horizontal one; the vertical mid-plane y = 0 contains the
@@ -98,7 +101,9 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=()):
     # relaxation, relative to its total settlement
     text = res.stdout.split("v_uz")[-1]
     uz = [float(l.split()[2]) for l in text.split("\n") if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
-    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch, grains=g,
+    rigid = (np.array(list(g.verts[kload].values())), g.x[kload])
+    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
+                rigid=rigid, grains=g,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
 
 
@@ -122,11 +127,13 @@ def inside(poly, p):
     return True
 
 
-def run_fem(work, theta, n=40, patch=None):
+def run_fem(work, theta, n=40, patch=None, rigid=None):
     """C3D8I (incompatible modes) on a rectilinear mesh graded towards the load point.
     patch: polygon (x, y) of the loaded grain's top face; the load is then spread over the
-    top nodes inside it in proportion to their tributary areas (uniform pressure), the
-    load distribution the GBM applies; None: a single node."""
+    top nodes inside it in proportion to their tributary areas (uniform pressure); None: a
+    single node. rigid: (vertices, centroid) of the loaded grain; the FEM nodes inside that
+    polyhedron then move as one rigid body (CalculiX *RIGID BODY) and carry the load at the
+    grain's centroid, as the rigid GBM grain does (overrides patch)."""
     os.makedirs(work, exist_ok=True)
     half = n // 2
     xs = np.concatenate([graded(half, -L / 2, 0.0, 0.0, 8.0)[:-1], graded(half, 0.0, L / 2, 0.0, 8.0)])
@@ -162,7 +169,24 @@ def run_fem(work, theta, n=40, patch=None):
               f"{a[0]:.12g}, {a[1]:.12g}, {a[2]:.12g}, {b[0]}, {b[1]}, {b[2]}",
               "*SOLID SECTION, ELSET=EALL, MATERIAL=TI, ORIENTATION=OR1",
               "*STEP", "*STATIC", "*BOUNDARY", "NBOT, 1, 3", "*CLOAD"]
-    if patch is None:
+    if rigid is not None:
+        from scipy.spatial import Delaunay
+        V, cen = rigid
+        tri = Delaunay(V)
+        XX, YY, ZZ = np.meshgrid(xs, xs, zs, indexing="ij")
+        pts = np.column_stack([XX.ravel(), YY.ravel(), ZZ.ravel()])
+        ins = tri.find_simplex(pts, tol=1e-12 * L) >= 0
+        ijk = np.argwhere(ins.reshape(nx, nx, nz))
+        assert len(ijk) >= 8, "the FEM mesh is too coarse for the loaded grain"
+        ref, rot = nx * nx * nz + 1, nx * nx * nz + 2
+        # the rigid-body nodes go before *STEP; the load goes on the reference node
+        k = lines.index("*MATERIAL, NAME=TI")
+        lines[k:k] = (["*NODE", f"{ref}, {cen[0]:.12g}, {cen[1]:.12g}, {cen[2]:.12g}",
+                       f"{rot}, {cen[0]:.12g}, {cen[1]:.12g}, {cen[2]:.12g}", "*NSET, NSET=NRIGID"] +
+                      [str(nid(i, j, kk)) for i, j, kk in ijk] +
+                      [f"*RIGID BODY, NSET=NRIGID, REF NODE={ref}, ROT NODE={rot}"])
+        lines.append(f"{ref}, 3, {-P}")
+    elif patch is None:
         lines.append(f"{nid(half, half, nz - 1)}, 3, {-P}")
     else:
         trib = np.zeros(nx)
@@ -295,9 +319,37 @@ def compare(gbm, fem, theta, png=None):
     return err, err_far, int(sel.sum()), err_avg
 
 
+def plot_error_vs_time(results, png):
+    """The user's "error against run time": relative L2 error of sigma_3 against the GBM
+    wall time, one line per orientation (resolutions along each line)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for t in sorted({r["theta"] for r in results}):
+        rs = sorted((r for r in results if r["theta"] == t), key=lambda r: r["grains"])
+        ax.plot([r["gbm_time"] for r in rs], [100 * r["err"] for r in rs], "o-",
+                label=f"theta = {t:g}")
+        for r in rs:
+            ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r["err"]), fontsize=7,
+                        xytext=(3, 3), textcoords="offset points")
+    ax.axhline(5, color="0.5", ls="--", lw=0.8)
+    ax.axhline(10, color="0.5", ls=":", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("GBM wall time, 2 MPI ranks (s)")
+    ax.set_ylabel("relative L2 error of sigma_3 (%)")
+    ax.set_title("Point load: GBM against CalculiX (labels: grains)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["one", "all"])
+    ap.add_argument("mode", choices=["one", "all", "plot"],
+                    help="one case, the full study, or only the error-against-time plot of "
+                         "OUT/results.json")
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="pointload_out")
     ap.add_argument("--grains", type=int, default=10000)
@@ -306,13 +358,23 @@ def main():
     ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
-    ap.add_argument("--fem-load", choices=["patch", "point"], default="patch")
+    ap.add_argument("--fem-load", choices=["rigid", "patch", "point"], default="rigid",
+                    help="how the FEM takes the load: through the loaded grain as a rigid body "
+                         "(default, as the GBM does), as uniform pressure on its top face, or "
+                         "on one node")
     ap.add_argument("--figures", default=None,
                     help="copy the PNGs and results.json here (e.g. doc/figures)")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
+    if args.mode == "plot":
+        with open(os.path.join(out, "results.json")) as f:
+            results = json.load(f)
+        png = os.path.join(args.figures or out, "pointload_error_vs_time.png")
+        plot_error_vs_time(results, png)
+        print(png)
+        return
     cases = [(args.grains, args.theta)] if args.mode == "one" else \
         [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
     results = []
@@ -320,7 +382,8 @@ def main():
         gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t, seed=args.seed,
                       extra=args.var)
         fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
-                      gbm["patch"] if args.fem_load == "patch" else None)
+                      gbm["patch"] if args.fem_load == "patch" else None,
+                      gbm["rigid"] if args.fem_load == "rigid" else None)
         png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
         err, err_far, npts, err_avg = compare(gbm, fem, t, png)
         r = dict(theta=t, grains=n, seed=args.seed, vars=args.var, err=err, err_grain_average=err_avg, err_beyond_20mm=err_far, points=npts,
@@ -330,11 +393,16 @@ def main():
         results.append(r)
     with open(os.path.join(out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
+    if len(results) > 1:
+        plot_error_vs_time(results, os.path.join(out, "pointload_error_vs_time.png"))
     if args.figures:
         os.makedirs(args.figures, exist_ok=True)
         shutil.copy(os.path.join(out, "results.json"), os.path.join(args.figures, "pointload_results.json"))
         for n, t in cases:
-            shutil.copy(os.path.join(out, f"pointload_theta{int(t)}_n{n}.png"), args.figures)
+            if n == max(c[0] for c in cases):    # the contour maps of the finest resolution
+                shutil.copy(os.path.join(out, f"pointload_theta{int(t)}_n{n}.png"), args.figures)
+        if len(results) > 1:
+            shutil.copy(os.path.join(out, "pointload_error_vs_time.png"), args.figures)
 
 
 if __name__ == "__main__":

@@ -73,7 +73,7 @@ def impose(lmp, grains, N, F, Q):
     ldemtest.impose(lmp, grains, F, Q, N)
 
 
-@pytest.mark.parametrize("force", ["average", "lever"])
+@pytest.mark.parametrize("force", ["average", "compact", "lever"])
 def test_patch_test_ti(box, tmp_path, force):
     """Affine strain (with a finite rotation) on 1000 Voronoi grains: interior grains in
     equilibrium to 1e-10 of a bond force and their Love-Weber stress = C : eps to 1e-10,
@@ -147,12 +147,14 @@ def test_bad_constants(box, tmp_path, consts, message):
     assert re.search(message, res.error_message() or ""), res.error_message()
 
 
-def test_parallel(box, tmp_path):
+@pytest.mark.parametrize("force", ["average", "compact"])
+def test_parallel(box, tmp_path, force):
     """With the fictitious stress: the forces of one state are the same on 1 and 2 ranks
     (1e-13), and after 100 steps 1 vs 2 ranks, newton bond on and off agree as closely as
-    the summation order allows (see test_rbsn.test_parallel_and_newton)."""
+    the summation order allows (see test_rbsn.test_parallel_and_newton). The compact form
+    also needs the neighbours' strain estimates on the ghosts."""
     import test_rbsn
-    fixcmd = fix_line(PL, (0.5, 0.0, 0.8660254037844386))
+    fixcmd = fix_line(PL, (0.5, 0.0, 0.8660254037844386), f"force {force}")
     orig = test_rbsn.DYN
     test_rbsn.DYN = orig.replace("fix 1 all nve/grain", fixcmd + "fix 1 all nve/grain")
     try:
@@ -167,3 +169,83 @@ def test_parallel(box, tmp_path):
         test_rbsn.DYN = orig
     a, b = test_rbsn.same_state_forces(tmp_path, "f1on.restart", fixcmd)
     assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-13 * fscale
+
+
+@pytest.mark.parametrize("force", ["average", "compact"])
+def test_single_grain_perturbation(box, tmp_path, force):
+    """One interior grain translated by a small u, all others at rest: the fictitious force
+    on it (with the fix minus without) equals the form's formula, evaluated here from the
+    data file alone. With G_X the least-squares gradient of grain X (nonzero for the moved
+    grain and its neighbours), sigma_X = (C - E_R I) : sym(G_X), and per facet of normal n
+    (outward from the moved grain i, neighbour j, nucleus distance h, area A):
+      average: F = A/2 (sigma_i + sigma_j) n
+      compact: F = A/2 [(sigma_i + sigma_j) n + Q'(n) (d_i + d_j)],
+               d_X = -u/h - G_X n (nucleus jump minus the estimate's normal part),
+               Q'(n) v = ((C - E_R I) : sym(v n)) n.
+    The two forms differ by about the lattice stiffness here, so each fails the other's
+    formula; a wrong frame, sign or ghost value in either fails its own."""
+    grains = Grains(box)
+    N = grains.nuclei()
+    E_R = PL["E1"]
+    axis = np.array([np.sin(0.6), 0.3, np.cos(0.6)])
+    axis /= np.linalg.norm(axis)
+    Cm = ti_stiffness(**PL, a=axis)
+    I4 = 0.5 * (np.einsum("ik,jl->ijkl", np.eye(3), np.eye(3)) +
+                np.einsum("il,jk->ijkl", np.eye(3), np.eye(3)))
+    Cf = Cm - E_R * I4
+    # the moved grain: the interior grain nearest the centre
+    interior = grains.interior()
+    k0 = interior[np.argmin(np.linalg.norm(grains.x[interior] - grains.x.mean(axis=0), axis=1))]
+    gid = int(grains.ids[k0])
+    size = np.mean(grains.volume) ** (1 / 3)
+    u = 1e-7 * size * np.array([0.8, -0.5, 0.3])
+
+    def bonds_of(k):
+        out = []
+        for f, (nb, h, _) in enumerate(grains.faces[k]):
+            if nb > 0:
+                area, _, nrm = grains.facet(k, f)
+                out.append((grains.index[nb], h, area, nrm))
+        return out
+
+    def gradient(k):
+        """G of grain k when grain k0 moves by u (nucleus displacements, reference frame)."""
+        S, M = np.zeros((3, 3)), np.zeros((3, 3))
+        for j, h, area, nrm in bonds_of(k):
+            w, d0 = area / h, h * nrm
+            du = (u if j == k0 else np.zeros(3)) - (u if k == k0 else np.zeros(3))
+            S += w * np.outer(du, d0)
+            M += w * np.outer(d0, d0)
+        return S @ np.linalg.inv(M)
+
+    Gi = gradient(k0)
+    si = np.einsum("ijkl,kl->ij", Cf, 0.5 * (Gi + Gi.T))
+    want = {"average": np.zeros(3), "compact": np.zeros(3)}
+    for j, h, area, nrm in bonds_of(k0):
+        Gj = gradient(j)
+        sj = np.einsum("ijkl,kl->ij", Cf, 0.5 * (Gj + Gj.T))
+        F = 0.5 * area * (si + sj) @ nrm
+        want["average"] += F
+        for G in (Gi, Gj):
+            d = -u / h - G @ nrm
+            F += 0.5 * area * np.einsum("ijkl,k,l,j->i", Cf, d, nrm, nrm)
+        want["compact"] += F
+
+    def force_on_grain(fixcmd):
+        lmp = open_lammps(tmp_path, box, E_R, fixcmd)
+        ldemtest.impose(lmp, grains, np.eye(3), np.eye(3), N)
+        ids = lmp.numpy.extract_atom("id")
+        x = lmp.numpy.extract_atom("x")
+        k = int(np.nonzero(ids[:lmp.extract_global("nlocal")] == gid)[0][0])
+        x[k][:] += u
+        lmp.command("run 0 post no")
+        f = lmp.numpy.extract_atom("f")[k].copy()
+        lmp.close()
+        return f
+
+    got = force_on_grain(fix_line(PL, axis, f"force {force}")) - force_on_grain("")
+    print(f"{force}: fictitious force on the moved grain {got}, formulas {want}")
+    scale = np.linalg.norm(want[force])
+    assert scale > 1e-2 * E_R * size * np.linalg.norm(u)
+    assert np.linalg.norm(got - want[force]) < 1e-6 * scale, (got, want)
+    assert np.linalg.norm(want["compact"] - want["average"]) > 0.1 * scale
