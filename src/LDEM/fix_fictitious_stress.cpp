@@ -365,7 +365,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     }
   }
   MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  comm->forward_comm(this);    // sf: 6 values per grain
+  comm->forward_comm(this);    // sf: 6 values per grain (+ gl: 13 with force compact)
 }
 
 /* ----------------------------------------------------------------------
