@@ -338,13 +338,8 @@ void FixFictitiousStress::compute_strain_and_stress()
     ti_stress(C, avec->axis[i], e, E_R, s);
     // to the lab frame: R s R^T
     const double *R = rot[i];
-    double t[9], sl[9];
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++)
-        t[3 * p + q] = s[3 * p] * R[3 * q] + s[3 * p + 1] * R[3 * q + 1] + s[3 * p + 2] * R[3 * q + 2];
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++)
-        sl[3 * p + q] = R[3 * p] * t[q] + R[3 * p + 1] * t[3 + q] + R[3 * p + 2] * t[6 + q];
+    double sl[9];
+    rbsn::rotate_tensor(R, s, sl);
     sf[i][0] = sl[0];
     sf[i][1] = sl[4];
     sf[i][2] = sl[8];
@@ -354,12 +349,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (compact) {
       // lab-frame gradient R G R^T and axis R a: the facets correct the normal part of G
       double *g = gl[i];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          t[3 * p + q] = G[3 * p] * R[3 * q] + G[3 * p + 1] * R[3 * q + 1] + G[3 * p + 2] * R[3 * q + 2];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          g[3 * p + q] = R[3 * p] * t[q] + R[3 * p + 1] * t[3 + q] + R[3 * p + 2] * t[6 + q];
+      rbsn::rotate_tensor(R, G, g);
       rbsn::matvec(R, avec->axis[i], g + GL_AXIS);
       g[GL_OK] = 1.0;
     }

@@ -69,6 +69,18 @@ namespace rbsn {
     out[2] = R[6] * v[0] + R[7] * v[1] + R[8] * v[2];
   }
 
+  // out = R A R^T (3x3 row-major): a body-frame tensor seen in the lab frame
+  inline void rotate_tensor(const double *R, const double *A, double *out)
+  {
+    double t[9];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        t[3 * p + q] = A[3 * p] * R[3 * q] + A[3 * p + 1] * R[3 * q + 1] + A[3 * p + 2] * R[3 * q + 2];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        out[3 * p + q] = R[3 * p] * t[q] + R[3 * p + 1] * t[3 + q] + R[3 * p + 2] * t[6 + q];
+  }
+
   inline void cross(const double *a, const double *b, double *c)
   {
     c[0] = a[1] * b[2] - a[2] * b[1];

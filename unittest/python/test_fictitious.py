@@ -185,7 +185,6 @@ def test_single_grain_perturbation(box, tmp_path, force):
     The two forms differ by about the lattice stiffness here, so each fails the other's
     formula; a wrong frame, sign or ghost value in either fails its own."""
     grains = Grains(box)
-    N = grains.nuclei()
     E_R = PL["E1"]
     axis = np.array([np.sin(0.6), 0.3, np.cos(0.6)])
     axis /= np.linalg.norm(axis)
@@ -232,8 +231,7 @@ def test_single_grain_perturbation(box, tmp_path, force):
         want["compact"] += F
 
     def force_on_grain(fixcmd):
-        lmp = open_lammps(tmp_path, box, E_R, fixcmd)
-        ldemtest.impose(lmp, grains, np.eye(3), np.eye(3), N)
+        lmp = open_lammps(tmp_path, box, E_R, fixcmd)    # grains at their reference
         ids = lmp.numpy.extract_atom("id")
         x = lmp.numpy.extract_atom("x")
         k = int(np.nonzero(ids[:lmp.extract_global("nlocal")] == gid)[0][0])
