@@ -35,15 +35,15 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # ---- LDEM geometry and constitutive kernels (no LAMMPS dependency) -------------------
 # Shared by the LAMMPS styles, the pre-processor and the unit tests.
 set(LDEM_DIR ${PROJECT_SOURCE_DIR}/src/LDEM)
-add_library(ldem_core STATIC
-  ${LDEM_DIR}/ldem_polyhedron.cpp)
+set(LDEM_CORE_SOURCES ${LDEM_DIR}/ldem_polyhedron.cpp ${LDEM_DIR}/ldem_split.cpp)
+add_library(ldem_core STATIC ${LDEM_CORE_SOURCES})
 target_include_directories(ldem_core PUBLIC ${LDEM_DIR})
 target_link_libraries(ldem_core PUBLIC Eigen3::Eigen)
 target_compile_options(ldem_core PRIVATE -Wall -Wextra)
 
 # ---- src/LDEM compiled into LAMMPS, registered the way LAMMPS registers a package -----
 file(GLOB LDEM_STYLE_SOURCES CONFIGURE_DEPENDS ${LDEM_DIR}/*.cpp)
-list(REMOVE_ITEM LDEM_STYLE_SOURCES ${LDEM_DIR}/ldem_polyhedron.cpp)
+list(REMOVE_ITEM LDEM_STYLE_SOURCES ${LDEM_CORE_SOURCES})
 target_sources(lammps PRIVATE ${LDEM_STYLE_SOURCES})
 target_include_directories(lammps PRIVATE ${LDEM_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(lammps PRIVATE ldem_core)

@@ -12,6 +12,8 @@
 #include "fix.h"
 #include "modify.h"
 
+#include "ldem_rbsn.h"
+
 #include <cmath>
 #include <cstring>
 
@@ -159,8 +161,10 @@ void AtomVecGrain::init()
 
   for (int i = 0; i < nlocal; i++) omega_from_angmom(i);
 
-  // exchange buffer must hold the largest grain
-  maxexchange = 64 + 2 * atom->bond_per_atom + atom->maxspecial + max_shape_size();
+  // exchange buffer must hold the largest grain, with the bond records that the
+  // bond style keeps per bond slot in a fix property/atom (which sets no size of its own)
+  maxexchange = 64 + 2 * atom->bond_per_atom + atom->maxspecial + max_shape_size() +
+      atom->bond_per_atom * LDEM::REC_SIZE;
 }
 
 /* ----------------------------------------------------------------------

@@ -22,6 +22,7 @@
 #include "ldem_fracture.h"
 #include "ldem_polyhedron.h"
 #include "ldem_rbsn.h"
+#include "ldem_record.h"
 
 #include <cmath>
 #include <cstring>
@@ -333,7 +334,7 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
   for (int k = 0; k < 3; k++) nuc[k] += x[i][k];
 
   // canonical orientation: A = smaller ID, n from A to B
-  const bool iA = tag[i] < tag[j];
+  const bool iA = record::end_of(tag[i], tag[j]) == record::END_A;
   const int a = iA ? i : j, b = iA ? j : i;
   double n[3], s[3], c[3];
   for (int k = 0; k < 3; k++) {
@@ -478,11 +479,7 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
     const int type = bondlist[n][2];
     if (type <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) {
-      const int t = a;
-      a = b;
-      b = t;
-    }
+    record::order_ends(tag, a, b);
     double ebond;
     if (!FRAC) {
       ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b],
@@ -547,7 +544,9 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
   const int type = neighbor->bondlist[n][2];
   double *rec = fix_bond_history->bondstore[n];
   rec[REC_STATE] = mode;
-  fracture::init_history(contact[type], st[0], st[1], st[2], Fn, Fs, Ft, &rec[REC_GAP],
+  const ContactParams cw = {contact[type].kc * rec[REC_KW], contact[type].kt * rec[REC_KW],
+                           contact[type].mu};
+  fracture::init_history(cw, st[0], st[1], st[2], Fn, Fs, Ft, &rec[REC_GAP],
                          &rec[REC_SLIP], &rec[REC_SLIP + 1]);
 
   // keep the per-atom copies current too (single(), output before the next exchange)
@@ -616,19 +615,19 @@ void BondRBSNAniso::stiffness_diagonal(double **kt, double **kr, double stiff, i
     const int type = bondlist[n][2];
     if (type <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) std::swap(a, b);
+    record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
     double kn = stiff * E[type] * rec[REC_KA], ks = alpha[type] * kn;
     double krot = stiff;
     if (rec[REC_STATE] != BOND_INTACT) {
       // a broken facet: contact springs, no moments
-      kn = contact[type].kc;
-      ks = contact[type].kt;
+      kn = contact[type].kc * rec[REC_KW];
+      ks = contact[type].kt * rec[REC_KW];
       krot = 0.0;
     } else if (all_contacts && breakable[type]) {
       // it may become a contact: the stiffer of the two
-      kn = MAX(kn, contact[type].kc);
-      ks = MAX(ks, contact[type].kt);
+      kn = MAX(kn, contact[type].kc * rec[REC_KW]);
+      ks = MAX(ks, contact[type].kt * rec[REC_KW]);
     }
     double nl[3], sl[3], tl[3];
     rbsn::matvec(rotmat[a], rec + REC_N, nl);
@@ -685,7 +684,7 @@ void BondRBSNAniso::grain_stress_tally(double **S)
     const int type = bondlist[n][2];
     if (type <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) std::swap(a, b);
+    record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
     if (rec[REC_STATE] != BOND_INTACT) {
       double tmp[REC_SIZE];    // the contact law updates its history: use a copy
@@ -772,7 +771,7 @@ double BondRBSNAniso::single(int type, double rsq, int i, int j, double &fforce)
   double rec[REC_SIZE];
   for (int k = 0; k < REC_SIZE; k++) rec[k] = fix_bond_history->get_atom_value(owner, m, k);
   int a = i, b = j;
-  if (atom->tag[a] > atom->tag[b]) std::swap(a, b);
+  record::order_ends(atom->tag, a, b);
   double Ra[9], Rb[9], F[3], TA[3], TB[3];
   rbsn::quat_to_mat(atom->quat[a], Ra);
   rbsn::quat_to_mat(atom->quat[b], Rb);

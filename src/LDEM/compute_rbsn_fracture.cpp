@@ -13,6 +13,9 @@
 #include "neighbor.h"
 #include "update.h"
 
+#include "ldem_fracture.h"
+#include "ldem_record.h"
+
 using namespace LAMMPS_NS;
 using namespace LDEM;
 
@@ -51,10 +54,10 @@ void ComputeRBSNFracture::compute_vector()
   double count[4] = {0.0, 0.0, 0.0, 0.0};
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
-    const int i = bondlist[n][0], j = bondlist[n][1];
-    if (!(mask[i] & mask[j] & groupbit)) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (!(mask[a] & mask[b] & groupbit)) continue;
     // with newton off a bond across ranks is listed on both: count it where A is owned
-    const int a = tag[i] < tag[j] ? i : j;
+    LDEM::record::order_ends(tag, a, b);
     if (!newton && a >= nlocal) continue;
     const double st = bondstore[n][REC_STATE];
     if (st == BOND_BROKEN_TENSION) count[0] += 1.0;

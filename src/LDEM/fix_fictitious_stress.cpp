@@ -17,6 +17,7 @@
 #include "update.h"
 
 #include "ldem_rbsn.h"
+#include "ldem_record.h"
 
 #include <cmath>
 #include <cstring>
@@ -247,7 +248,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     const double *rec = bondstore[n];
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) std::swap(a, b);
+    record::order_ends(tag, a, b);
     if (frac && rec[REC_STATE] != BOND_INTACT) {
       // broken facets leave the estimate; count them for the conditioning test
       if (newton || a < nlocal) acc[a][ACC_BROKEN] += 1.0;
@@ -447,7 +448,7 @@ void FixFictitiousStress::apply_forces()
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) std::swap(a, b);
+    record::order_ends(tag, a, b);
     facet_force<MODE>(n, a, b, F, pm);
     // rupture on the total facet force; a failed facet gets no fictitious force
     if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
@@ -505,7 +506,7 @@ template <int MODE> void FixFictitiousStress::tally(double **S)
     if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
     if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (tag[a] > tag[b]) std::swap(a, b);
+    record::order_ends(tag, a, b);
     facet_force<MODE>(n, a, b, F, pm);
     if (newton || a < nlocal) rbsn::love_weber_tally(S[a], 1.0, F, pm, x[a]);
     if (newton || b < nlocal) rbsn::love_weber_tally(S[b], -1.0, F, pm, x[b]);

@@ -110,6 +110,27 @@ namespace fracture {
     }
   }
 
+  /* History of a new contact whose two faces coincide (jump zero) and that
+     takes over the facet force (Fn, Fs, Ft) a material plane carried: a
+     compressive Fn closes it at the offset g = -Fn/kc > 0 (the faces push
+     apart until they have separated by g), the shear force is kept up to
+     mu N.  Used for the cleavage plane of a split grain. */
+  inline void init_history_preloaded(const ContactParams &c, double Fn, double Fs, double Ft,
+                                     double *g, double *ps, double *pt)
+  {
+    *g = Fn < 0.0 ? -Fn / c.kc : 0.0;
+    const double N = Fn < 0.0 ? -Fn : 0.0;
+    double Ts = Fs, Tt = Ft;
+    const double T = std::sqrt(Ts * Ts + Tt * Tt), Tmax = c.mu * N;
+    if (T > Tmax) {
+      const double r = T > 0.0 ? Tmax / T : 0.0;
+      Ts *= r;
+      Tt *= r;
+    }
+    *ps = c.kt > 0.0 ? -Ts / c.kt : 0.0;
+    *pt = c.kt > 0.0 ? -Tt / c.kt : 0.0;
+  }
+
   /* Contact force in the facet frame from the jump (dn, ds, dt) and the
      history (updated in place).  Returns Fn (<= 0: compression). */
   inline double contact_law(const ContactParams &c, double dn, double ds, double dt, double g,
@@ -140,11 +161,13 @@ namespace fracture {
 
 /* Force of a broken facet: the facet points and frame of the bond record,
    the contact law above, forces at the midpoint of the two facet points.
-   The record's history (REC_GAP, REC_SLIP) is updated.  Outputs as rbsn_bond;
+   The record's history (REC_GAP, REC_SLIP) is updated; the stiffnesses are
+   scaled by the record's share REC_KW.  Outputs as rbsn_bond;
    returns the elastic energy of the contact springs. */
-inline double rbsn_contact(double *rec, const ContactParams &cp, const double *xA, const double *xB,
+inline double rbsn_contact(double *rec, const ContactParams &cp0, const double *xA, const double *xB,
                            const double *RA, const double *RB, double *F, double *TA, double *TB)
 {
+  const ContactParams cp = {cp0.kc * rec[REC_KW], cp0.kt * rec[REC_KW], cp0.mu};
   FacetKinematics fk;
   facet_kinematics(rec, xA, xB, RA, RB, fk);
   const double dn = rbsn::dot(fk.d, fk.nl), ds = rbsn::dot(fk.d, fk.sl),

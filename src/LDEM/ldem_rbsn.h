@@ -21,6 +21,8 @@
      state             intact (0) or broken in tension (1) or shear (2)
      gap, slip         history of the frictional contact of a broken facet
                        (see ldem_fracture.h)
+     kw                share of the contact stiffness kc, kt (1; for the parts of a
+                       facet cut by a grain split: their area fractions)
      1/A, 1/A^1.5      for the fracture criteria
    Kinematics are exact for large rigid rotations: the arms and the facet
    frame turn with the grains, and the relative rotation is measured from the
@@ -57,7 +59,8 @@ enum RecordIndex {
   REC_NB = 32,
   REC_GAP = 35,
   REC_SLIP = 36,
-  REC_SIZE = 38
+  REC_KW = 38,    // share of the contact stiffness (1; a part of a split facet: its area share)
+  REC_SIZE = 39
 };
 
 namespace rbsn {
@@ -201,6 +204,7 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
     rec[REC_NB + k] = RB[k] * n[0] + RB[3 + k] * n[1] + RB[6 + k] * n[2];
   }
   rec[REC_STATE] = rec[REC_GAP] = rec[REC_SLIP] = rec[REC_SLIP + 1] = 0.0;
+  rec[REC_KW] = 1.0;
   rec[REC_IA] = 1.0 / area;
   rec[REC_IA15] = rec[REC_IA] / std::sqrt(area);
 }
