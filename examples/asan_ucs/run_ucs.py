@@ -10,6 +10,13 @@ out/ucs_results.json, out/ucs_curves.png (stress-strain curves) and out/ucs_vs_b
 
   examples/asan_ucs/run_ucs.py --build build                 # beta = 0, 15, ..., 90
   examples/asan_ucs/run_ucs.py --build build --beta 30 --np 2
+  examples/asan_ucs/run_ucs.py --build build --seeds 1 2 3    # mean of three specimens
+  examples/asan_ucs/run_ucs.py --build build --var split 0    # bonds only, no grain splitting
+
+Jaeger's curve needs the intact strength C0: the mean of the model's own UCS at beta = 0
+and 90 (where the cleavage plane cannot slip).  With --reference OUT/ucs_results.json of a
+run without splitting, the table also gives Jaeger's curve with the model's intact strength
+at each angle, min(UCS_nosplit(beta), 2 c / ((1 - tan(phi) cot(beta)) sin(2 beta))).
 """
 import argparse
 import concurrent.futures as cf
@@ -56,7 +63,7 @@ def ucs_jaeger(beta_deg, C0):
 
 
 def run_one(build, beta, seed, grains, np_, extra, env):
-    tag = f"b{beta:g}"
+    tag = f"b{beta:g}_s{seed}"
     data = os.path.join(OUT, f"asan_{tag}.data")
     gen = subprocess.run([os.path.join(build, "ldem-voronoi"), "--cylinder", "0.054", "0.135",
                           "--grains", str(grains), "--seed", str(seed), "--lloyd", "10",
@@ -78,12 +85,13 @@ def run_one(build, beta, seed, grains, np_, extra, env):
     log = open(os.path.join(OUT, f"log.{tag}")).read() if os.path.exists(
         os.path.join(OUT, f"log.{tag}")) else ""
     m = re.search(r"^UCS beta \S+ E (\S+) GPa UCS (\S+) MPa broken_tension (\d+) broken_shear "
-                  r"(\d+) intact (\d+) steps (\d+) strain_end (\S+) vmax (\S+) escaped (\d+)", log, re.M)
+                  r"(\d+) intact (\d+) steps (\d+) strain_end (\S+) vmax (\S+) escaped (\d+) "
+                  r"dt_end \S+ split_tension (\S+) split_shear (\S+) grains (\d+)", log, re.M)
     if run.returncode or not m:
         raise RuntimeError(f"beta {beta}: LAMMPS failed\n{run.stdout[-2000:]}{run.stderr[-2000:]}"
                            f"{log[-2000:]}")
     curve = np.genfromtxt(os.path.join(OUT, f"ucs_{tag}.csv"), delimiter=",", names=True)
-    return dict(beta=beta, E=float(m.group(1)) * 1e9, UCS=float(m.group(2)) * 1e6,
+    return dict(beta=beta, seed=seed, E=float(m.group(1)) * 1e9, UCS=float(m.group(2)) * 1e6,
                 broken_tension=int(m.group(3)), broken_shear=int(m.group(4)),
                 intact=int(m.group(5)), steps=int(m.group(6)), vmax=float(m.group(8)),
                 wall_s=wall, nprocs=np_, E_theory=E_theory(beta),
@@ -91,45 +99,70 @@ def run_one(build, beta, seed, grains, np_, extra, env):
                 # every rupture sends its elastic rebound through the grains
                 vmax_prerupture=float(curve["vmax"][(curve["broken_tension"] +
                                                      curve["broken_shear"]) == 0].max()),
-                escaped=int(m.group(9)),
+                escaped=int(m.group(9)), split_tension=int(float(m.group(10))),
+                split_shear=int(float(m.group(11))), grains_end=int(m.group(12)),
                 curve=dict(strain_gauge=curve["strain_gauge"].tolist(),
                            strain_platen=curve["strain_platen"].tolist(),
                            stress_MPa=curve["stress_MPa"].tolist()))
 
 
-def plots(results):
+def mean_by_beta(results, key):
+    out = {}
+    for r in results:
+        out.setdefault(r["beta"], []).append(r[key])
+    return {b: float(np.mean(v)) for b, v in out.items()}
+
+
+def intact_strength(results):
+    """C0 for Jaeger's curve: the mean UCS of the model at beta = 0 and 90."""
+    ends = [r["UCS"] for r in results if r["beta"] in (0, 90)]
+    return float(np.mean(ends)) if ends else C0_BOND
+
+
+def plots(results, reference=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in results:
+        if r["seed"] != results[0]["seed"]:
+            continue
         ax.plot(np.array(r["curve"]["strain_gauge"]) * 1e3, r["curve"]["stress_MPa"],
                 label=f"beta {r['beta']:g}")
     ax.set_xlabel("axial strain, gauge (1e-3)")
     ax.set_ylabel("axial stress (MPa)")
     ax.legend(fontsize=7)
-    ax.set_title("Asan gneiss UCS, ~1000 grains (no grain splitting)")
+    split = any(r["split_tension"] + r["split_shear"] for r in results)
+    ax.set_title(f"Asan gneiss UCS, ~1000 grains, seed {results[0]['seed']}"
+                 + (" (grains split)" if split else " (no grain splitting)"))
     fig.tight_layout()
     fig.savefig(os.path.join(OUT, "ucs_curves.png"), dpi=120)
 
     bb = np.linspace(0, 90, 181)
+    betas = sorted(set(r["beta"] for r in results))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     a1.plot(bb, [E_theory(b) / 1e9 for b in bb], "k-", label="TI theory")
-    a1.plot([r["beta"] for r in results], [r["E"] / 1e9 for r in results], "ro", label="GBM")
+    a1.plot([r["beta"] for r in results], [r["E"] / 1e9 for r in results], "r.", alpha=0.5)
+    Em = mean_by_beta(results, "E")
+    a1.plot(betas, [Em[b] / 1e9 for b in betas], "ro", label="GBM (mean of seeds)")
     a1.set_xlabel("beta (deg, load axis to cleavage normal)")
     a1.set_ylabel("apparent E (GPa)")
     a1.legend()
-    C0 = max(r["UCS"] for r in results if r["beta"] in (0, 90)) if any(
-        r["beta"] in (0, 90) for r in results) else C0_BOND
-    a2.plot(bb, [ucs_jaeger(b, C0_BOND) / 1e6 for b in bb], "k--",
-            label=f"Jaeger, C0 = {C0_BOND / 1e6:.0f} MPa (bond MC)")
-    a2.plot(bb, [ucs_jaeger(b, C0) / 1e6 for b in bb], "b:",
+    C0 = intact_strength(results)
+    a2.plot(bb, [ucs_jaeger(b, C0) / 1e6 for b in bb], "b-",
             label=f"Jaeger, C0 = GBM at 0/90 ({C0 / 1e6:.0f} MPa)")
-    a2.plot([r["beta"] for r in results], [r["UCS"] / 1e6 for r in results], "ro",
-            label="GBM, no grain splitting")
+    if reference:
+        rm = mean_by_beta(reference, "UCS")
+        rb = sorted(rm)
+        a2.plot(rb, [rm[b] / 1e6 for b in rb], "s--", color="0.5", mfc="none",
+                label="GBM without grain splitting")
+    a2.plot([r["beta"] for r in results], [r["UCS"] / 1e6 for r in results], "r.", alpha=0.5)
+    Um = mean_by_beta(results, "UCS")
+    a2.plot(betas, [Um[b] / 1e6 for b in betas], "ro",
+            label="GBM" + (" with grain splitting" if split else "") + " (mean)")
     a2.set_xlabel("beta (deg)")
     a2.set_ylabel("UCS (MPa)")
-    a2.set_ylim(0, 260)
+    a2.set_ylim(0, 220)
     a2.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(OUT, "ucs_vs_beta.png"), dpi=120)
@@ -142,40 +175,67 @@ def main():
     ap.add_argument("--beta", type=float, nargs="*", default=[0, 15, 30, 45, 60, 75, 90])
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=None, help="one specimen (default 1)")
+    ap.add_argument("--seeds", type=int, nargs="*", default=None, help="several specimens")
     ap.add_argument("--grains", type=int, default=1000)
     ap.add_argument("--out", default=os.path.join(here, "out"))
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.asan_ucs (repeatable)")
+    ap.add_argument("--reference", default=None,
+                    help="ucs_results.json of a run without splitting (intact strength per angle)")
     ap.add_argument("--no-plot", action="store_true")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     OUT = os.path.abspath(args.out)
     os.makedirs(OUT, exist_ok=True)
+    seeds = args.seeds or [args.seed or 1]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                LD_LIBRARY_PATH=build)
     jobs = max(1, args.jobs // args.np)
     t0 = time.time()
     with cf.ThreadPoolExecutor(jobs) as ex:
-        futs = [ex.submit(run_one, build, b, args.seed, args.grains, args.np, args.var, env)
-                for b in args.beta]
+        futs = [ex.submit(run_one, build, b, s, args.grains, args.np, args.var, env)
+                for s in seeds for b in args.beta]
         results = [f.result() for f in futs]
     total = time.time() - t0
-    print(f"{'beta':>5} {'E GPa':>8} {'TI GPa':>8} {'err %':>6} {'UCS MPa':>8} "
-          f"{'Jaeger*':>8} {'tension':>7} {'shear':>6} {'vmax m/s':>8} {'wall s':>7}")
+    reference = None
+    if args.reference:
+        with open(args.reference) as f:
+            reference = json.load(f)["results"]
+    ref_ucs = mean_by_beta(reference, "UCS") if reference else {}
+    C0 = intact_strength(results)
+    print(f"{'beta':>5} {'seed':>4} {'E GPa':>8} {'TI GPa':>8} {'err %':>6} {'UCS MPa':>8} "
+          f"{'Jaeger':>7} {'err %':>6} {'tension':>7} {'shear':>6} {'splits':>6} "
+          f"{'vmax m/s':>8} {'wall s':>7}")
     for r in results:
         err = 100 * (r["E"] / r["E_theory"] - 1)
-        print(f"{r['beta']:5g} {r['E'] / 1e9:8.2f} {r['E_theory'] / 1e9:8.2f} {err:6.2f} "
-              f"{r['UCS'] / 1e6:8.1f} {ucs_jaeger(r['beta'], C0_BOND) / 1e6:8.1f} "
-              f"{r['broken_tension']:7d} {r['broken_shear']:6d} {r['vmax']:8.2f} "
-              f"{r['wall_s']:7.1f}")
-    print(f"* Jaeger's plane of weakness (cleavage c = 57.6 MPa, phi = 0) with C0 = "
-          f"{C0_BOND / 1e6:.2f} MPa (bond Mohr-Coulomb); grains do not split in this model yet")
+        uj = ucs_jaeger(r["beta"], C0)
+        print(f"{r['beta']:5g} {r['seed']:4d} {r['E'] / 1e9:8.2f} {r['E_theory'] / 1e9:8.2f} "
+              f"{err:6.2f} {r['UCS'] / 1e6:8.1f} {uj / 1e6:7.1f} {100 * (r['UCS'] / uj - 1):6.1f} "
+              f"{r['broken_tension']:7d} {r['broken_shear']:6d} "
+              f"{r['split_tension'] + r['split_shear']:6d} {r['vmax']:8.2f} {r['wall_s']:7.1f}")
+    if len(seeds) > 1 or reference:
+        Um, Em = mean_by_beta(results, "UCS"), mean_by_beta(results, "E")
+        print(f"mean of seeds {seeds}:")
+        print(f"{'beta':>5} {'E GPa':>8} {'err %':>6} {'UCS MPa':>8} {'Jaeger':>7} {'err %':>6}"
+              + (f" {'intact':>7} {'Jaeger/intact':>13} {'err %':>6}" if reference else ""))
+        for b in sorted(Um):
+            uj = ucs_jaeger(b, C0)
+            line = (f"{b:5g} {Em[b] / 1e9:8.2f} {100 * (Em[b] / E_theory(b) - 1):6.2f} "
+                    f"{Um[b] / 1e6:8.1f} {uj / 1e6:7.1f} {100 * (Um[b] / uj - 1):6.1f}")
+            if b in ref_ucs:
+                ui = min(ref_ucs[b], ucs_jaeger(b, 1e30))
+                line += f" {ref_ucs[b] / 1e6:7.1f} {ui / 1e6:13.1f} {100 * (Um[b] / ui - 1):6.1f}"
+            print(line)
+    print(f"Jaeger: plane of weakness (cleavage c = {C_CLEAV / 1e6:.1f} MPa, phi = "
+          f"{math.degrees(PHI_CLEAV):g}) with C0 = {C0 / 1e6:.1f} MPa, the mean GBM UCS at beta = 0 "
+          f"and 90" + ("; intact: the model without splitting at the same angle" if reference else ""))
     print(f"total {total:.1f} s on {jobs} job(s) x {args.np} rank(s); output in {OUT}")
     with open(os.path.join(OUT, "ucs_results.json"), "w") as f:
-        json.dump(dict(results=results, total_s=total, jobs=jobs, np=args.np), f)
+        json.dump(dict(results=results, total_s=total, jobs=jobs, np=args.np, C0=C0,
+                       seeds=seeds), f)
     if not args.no_plot:
-        plots(results)
+        plots(results, reference)
     return results
 
 

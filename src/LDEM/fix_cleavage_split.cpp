@@ -210,6 +210,15 @@ FixCleavageSplit::FixCleavageSplit(LAMMPS *_lmp, int narg, char **arg) :
     id_dt = utils::strdup(std::string(id) + "_dt");
     modify->add_compute(fmt::format("{} all grain/timestep contacts all", id_dt));
   }
+}
+
+/* ----------------------------------------------------------------------
+   the fix STORE/LOCAL for split events (a fix cannot be added while this
+   one is being added, hence here)
+------------------------------------------------------------------------- */
+
+void FixCleavageSplit::post_constructor()
+{
   if (id_fix_store_local) {
     auto ifix = modify->get_fix_by_id(id_fix_store_local);
     if (!ifix)

@@ -35,6 +35,7 @@ class FixCleavageSplit : public Fix {
   FixCleavageSplit(class LAMMPS *, int, char **);
   ~FixCleavageSplit() override;
   int setmask() override;
+  void post_constructor() override;
   void init() override;
   void setup_pre_exchange() override;
   void pre_exchange() override;

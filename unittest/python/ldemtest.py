@@ -93,8 +93,10 @@ def parse_data(path):
     return header, sections
 
 
-def cube_lattice(nx, ny, nz, a=1.0, density=2500.0, axis=(0.0, 0.0, 1.0)):
+def cube_lattice(nx, ny, nz, a=1.0, density=2500.0, axis=(0.0, 0.0, 1.0), axes=None):
     """A regular lattice of cube grains of edge a, as the text of an LDEM data file.
+
+    axis: the cleavage normal of every grain; axes: {grain ID: normal} for some grains.
 
     Written independently of the pre-processor, so that the LAMMPS side can be tested on
     its own (analytic volume, inertia, facets)."""
@@ -117,7 +119,9 @@ def cube_lattice(nx, ny, nz, a=1.0, density=2500.0, axis=(0.0, 0.0, 1.0)):
     for (i, j, k), gid in ids.items():
         c = ((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a)
         atoms.append(f"{gid} 1 {V:.17g} {m:.17g} {r:.17g} {c[0]:.17g} {c[1]:.17g} {c[2]:.17g}")
-        grains.append(f"{gid} {I:.17g} {I:.17g} {I:.17g} 1 0 0 0 {axis[0]} {axis[1]} {axis[2]}")
+        ax = np.asarray((axes or {}).get(gid, axis), dtype=float)
+        ax = ax / np.linalg.norm(ax)
+        grains.append(f"{gid} {I:.17g} {I:.17g} {I:.17g} 1 0 0 0 {ax[0]:.17g} {ax[1]:.17g} {ax[2]:.17g}")
         for q, (x, y, z) in enumerate(corners):
             verts.append(f"{gid} {q} {c[0] + x * a:.17g} {c[1] + y * a:.17g} {c[2] + z * a:.17g}")
         for fi, (loop, nrm, btag) in enumerate(faces):

@@ -1,11 +1,16 @@
 """examples/asan_ucs/in.asan_ucs: unconfined compression of Asan gneiss (the fracture issue).
 
-The driver runs beta = 0, 15, ..., 90 (1000 grains, one rank each, two side by side).
-Asserted: the apparent modulus within 3 % of the TI formula at every angle; the peak of
-the elastically uniform lattice close to (and not above) the bond Mohr-Coulomb strength
-2 c cos(phi) / (1 - sin(phi)) = 177 MPa; no grain faster than 10x the platen speed before
-the first rupture, and after it not faster than the elastic rebound allows, none outside
-the specimen; bonds broken in both modes; 1 vs 2 ranks: peak within 2 %.
+The driver runs beta = 0, 15, ..., 90 (1000 grains, one rank each, two side by side), with
+grains that split along their cleavage plane (fix cleavage-split, Table 1 strengths).
+Asserted: the apparent modulus within 1 % of the TI formula at every angle; along and
+across the cleavage plane (beta = 0, 90) the peak is that of the bonds, close to (and not
+above) their Mohr-Coulomb strength 2 c cos(phi) / (1 - sin(phi)) = 177 MPa, and no grain
+splits before the peak; where the plane can slip (30-60 degrees) grains split in shear and
+the strength follows Jaeger's plane-of-weakness curve (intact strength C0 = the model's mean
+at 0 and 90) within 12 %, lowest between 30 and 60 degrees; no grain faster than 10x the
+platen speed before the first rupture, and after it not faster than the elastic rebound
+allows, none outside the specimen; bonds broken in both modes; 1 vs 2 ranks at 45 degrees
+(with splits): peak within 3 %.
 """
 import json
 import os
@@ -41,16 +46,31 @@ def sweep(tmp_path_factory):
 def test_modulus_follows_the_TI_curve(sweep):
     assert sorted(sweep) == [0, 15, 30, 45, 60, 75, 90]
     for beta, r in sweep.items():
-        assert r["E"] == pytest.approx(run_ucs.E_theory(beta), rel=0.03), beta
+        assert r["E"] == pytest.approx(run_ucs.E_theory(beta), rel=0.01), beta
 
 
-def test_peak_is_the_bond_strength_of_a_uniform_lattice(sweep):
+def test_along_and_across_the_plane_the_peak_is_the_bond_strength(sweep):
     for beta, r in sweep.items():
-        assert 0.7 * run_ucs.C0_BOND < r["UCS"] < 1.01 * run_ucs.C0_BOND, beta
+        assert r["UCS"] < 1.01 * run_ucs.C0_BOND, beta
         assert r["broken_tension"] > 0 and r["broken_shear"] > 0
-    # along and across the plane the stress is the most uniform: within 10 % of the bound
-    assert sweep[0]["UCS"] > 0.9 * run_ucs.C0_BOND
-    assert sweep[90]["UCS"] > 0.9 * run_ucs.C0_BOND
+    # the plane cannot slip: the bonds decide, within 10 % of their bound, and no grain
+    # splits in shear (a few split in tension after the peak, as the specimen comes apart)
+    for beta in (0, 90):
+        assert sweep[beta]["UCS"] > 0.9 * run_ucs.C0_BOND, beta
+        assert sweep[beta]["split_shear"] == 0, beta
+
+
+def test_strength_follows_the_plane_of_weakness(sweep):
+    C0 = 0.5 * (sweep[0]["UCS"] + sweep[90]["UCS"])
+    for beta in (30, 45, 60):
+        r = sweep[beta]
+        assert r["UCS"] == pytest.approx(run_ucs.ucs_jaeger(beta, C0), rel=0.12), beta
+        assert r["split_shear"] > 10, beta
+    # the U shape: the weakest orientation lies between 30 and 60 degrees, well below C0
+    # (without splitting the model gives 158 MPa at 45 degrees, 0.94 C0)
+    weakest = min(sweep, key=lambda b: sweep[b]["UCS"])
+    assert 30 <= weakest <= 60
+    assert sweep[45]["UCS"] < 0.75 * C0
 
 
 def test_no_grain_escapes(sweep):
@@ -66,6 +86,9 @@ def test_no_grain_escapes(sweep):
 
 
 def test_one_vs_two_ranks(sweep, tmp_path):
-    two = drive(tmp_path, "--beta", 0, "--np", 2, "--jobs", 2)
-    assert two[0]["UCS"] == pytest.approx(sweep[0]["UCS"], rel=0.02)
-    assert two[0]["E"] == pytest.approx(sweep[0]["E"], rel=0.005)
+    two = drive(tmp_path, "--beta", 45, "--np", 2, "--jobs", 2)
+    assert two[45]["UCS"] == pytest.approx(sweep[45]["UCS"], rel=0.03)
+    assert two[45]["E"] == pytest.approx(sweep[45]["E"], rel=0.005)
+    assert two[45]["split_shear"] > 10
+    # every grain is still there: the atom count is the initial one plus the splits
+    assert two[45]["grains_end"] == 1000 + two[45]["split_tension"] + two[45]["split_shear"]
