@@ -1,9 +1,20 @@
 """Shared pieces of the overhead benchmarks in bench/rbsn (not a benchmark itself):
 a Voronoi box of N grains and one timed LAMMPS run read from LAMMPS' own breakdown."""
+import argparse
 import os
 import re
 import subprocess
 import tempfile
+
+
+def arguments():
+    """The options every overhead benchmark takes: --build, --grains, --steps, --repeat."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--grains", type=int, default=10000)
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=3)
+    return ap
 
 
 def box(build, grains, prefix):

@@ -6,7 +6,6 @@ fix runs no fictitious-stress code at all (the bond style has none).  Not a test
 
     bench/rbsn/fictitious_overhead.py --build build [--grains 10000] [--steps 1000]
 """
-import argparse
 import os
 import statistics
 import sys
@@ -14,11 +13,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import benchkit  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--build", default="build")
-ap.add_argument("--grains", type=int, default=10000)
-ap.add_argument("--steps", type=int, default=1000)
-ap.add_argument("--repeat", type=int, default=3)
+ap = benchkit.arguments()
 ap.add_argument("--np", type=int, default=1)
 args = ap.parse_args()
 build = os.path.abspath(args.build)

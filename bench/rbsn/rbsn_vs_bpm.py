@@ -7,7 +7,6 @@ the same bond graph, alternating runs in one invocation (the machine is noisy), 
 
 Not a test: it asserts nothing.  Results go to doc/performance.md by hand.
 """
-import argparse
 import os
 import re
 import statistics
@@ -16,11 +15,7 @@ import tempfile
 
 import numpy as np
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--build", default="build")
-ap.add_argument("--grains", type=int, default=10000)
-ap.add_argument("--steps", type=int, default=1000)
-ap.add_argument("--repeat", type=int, default=3)
+ap = benchkit.arguments()
 ap.add_argument("--ranks", default="1,2")
 args = ap.parse_args()
 build = os.path.abspath(args.build)

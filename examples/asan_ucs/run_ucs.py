@@ -82,14 +82,24 @@ def run_one(build, beta, seed, grains, np_, extra, env):
     t0 = time.time()
     run = subprocess.run(cmd, cwd=OUT, capture_output=True, text=True, env=env)
     wall = time.time() - t0
+    if run.returncode:
+        raise RuntimeError(f"beta {beta}: LAMMPS failed\n{run.stdout[-2000:]}{run.stderr[-2000:]}")
+    return parse_run(beta, seed, np_, wall)
+
+
+def parse_run(beta, seed, np_, wall):
+    """The results of one run from its log and CSV in OUT."""
+    tag = f"b{beta:g}_s{seed}"
     log = open(os.path.join(OUT, f"log.{tag}")).read() if os.path.exists(
         os.path.join(OUT, f"log.{tag}")) else ""
     m = re.search(r"^UCS beta \S+ E (\S+) GPa UCS (\S+) MPa broken_tension (\d+) broken_shear "
                   r"(\d+) intact (\d+) steps (\d+) strain_end (\S+) vmax (\S+) escaped (\d+) "
                   r"dt_end \S+ split_tension (\S+) split_shear (\S+) grains (\d+)", log, re.M)
-    if run.returncode or not m:
-        raise RuntimeError(f"beta {beta}: LAMMPS failed\n{run.stdout[-2000:]}{run.stderr[-2000:]}"
-                           f"{log[-2000:]}")
+    if not m:
+        raise RuntimeError(f"beta {beta}, seed {seed}: no result in log.{tag}\n{log[-2000:]}")
+    if wall is None:
+        t = re.search(r"Total wall time: (\d+):(\d+):(\d+)", log)
+        wall = 3600 * int(t.group(1)) + 60 * int(t.group(2)) + int(t.group(3)) if t else float("nan")
     curve = np.genfromtxt(os.path.join(OUT, f"ucs_{tag}.csv"), delimiter=",", names=True)
     return dict(beta=beta, seed=seed, E=float(m.group(1)) * 1e9, UCS=float(m.group(2)) * 1e6,
                 broken_tension=int(m.group(3)), broken_shear=int(m.group(4)),
@@ -184,6 +194,8 @@ def main():
     ap.add_argument("--reference", default=None,
                     help="ucs_results.json of a run without splitting (intact strength per angle)")
     ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--collect", action="store_true",
+                    help="do not run: read the logs and CSVs already in --out")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     OUT = os.path.abspath(args.out)
@@ -193,10 +205,13 @@ def main():
                LD_LIBRARY_PATH=build)
     jobs = max(1, args.jobs // args.np)
     t0 = time.time()
-    with cf.ThreadPoolExecutor(jobs) as ex:
-        futs = [ex.submit(run_one, build, b, s, args.grains, args.np, args.var, env)
-                for s in seeds for b in args.beta]
-        results = [f.result() for f in futs]
+    if args.collect:
+        results = [parse_run(b, s, args.np, None) for s in seeds for b in args.beta]
+    else:
+        with cf.ThreadPoolExecutor(jobs) as ex:
+            futs = [ex.submit(run_one, build, b, s, args.grains, args.np, args.var, env)
+                    for s in seeds for b in args.beta]
+            results = [f.result() for f in futs]
     total = time.time() - t0
     reference = None
     if args.reference:

@@ -78,6 +78,9 @@ void ComputeGrainStress::init()
 
 void ComputeGrainStress::compute_peratom()
 {
+  if (!bond || !bond->history())
+    error->all(FLERR, "Compute grain-stress {} used before a run initialized it and the bond "
+               "records exist (run 0 first)", id);
   invoked_peratom = update->ntimestep;
   if (atom->nmax > nmax) {
     nmax = atom->nmax;

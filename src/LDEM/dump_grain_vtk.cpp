@@ -92,11 +92,17 @@ void DumpGrainVTK::init_style()
   bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
   if (cracks && !bond)
     error->all(FLERR, "Dump grain/vtk cracks yes requires bond_style rbsn/aniso (or use cracks no)");
+  if (cracks && !bond->history())
+    error->all(FLERR, "Dump grain/vtk cracks yes needs the bond records of bond_style rbsn/aniso, "
+               "which exist from the first run on (use run 0 first, or cracks no)");
   cstress = nullptr;
   if (id_stress) {
     cstress = modify->get_compute_by_id(id_stress);
     if (!cstress || strcmp(cstress->style, "grain-stress") != 0)
       error->all(FLERR, "Dump grain/vtk stress: {} is not a compute grain-stress", id_stress);
+    // write_dump after a run meets computes LAMMPS has not initialized yet; the dump
+    // invokes this one itself, so it initializes it (its init only looks up styles)
+    cstress->init();
   }
   fsplit = nullptr;
   if (id_split) {
@@ -156,11 +162,19 @@ template <typename T> void data_array(FILE *fp, const char *type, const char *na
   fmt::print(fp, "\n</DataArray>\n");
 }
 
-void header(FILE *fp, std::size_t npoints, std::size_t ncells)
+// the piece up to its cell arrays: header, points, connectivity, offsets, cell types
+void begin_piece(FILE *fp, const std::vector<double> &pts, const std::vector<long> &conn,
+                 const std::vector<long> &offs, const std::vector<int> &types)
 {
   fmt::print(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
                  "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n"
-                 "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", npoints, ncells);
+                 "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n<Points>\n",
+             pts.size() / 3, offs.size());
+  data_array(fp, "Float64", "Points", 3, pts, "{:.10g}");
+  fmt::print(fp, "</Points>\n<Cells>\n");
+  data_array(fp, "Int64", "connectivity", 1, conn, "{}");
+  data_array(fp, "Int64", "offsets", 1, offs, "{}");
+  data_array(fp, "UInt8", "types", 1, types, "{}");
 }
 
 }    // namespace
@@ -208,14 +222,7 @@ void DumpGrainVTK::write_grains(bigint step)
     if (pa) gen.push_back(pa[i][0]);
   }
   FILE *fp = open_piece(piece_name(step, "", me, true), error);
-  header(fp, pts.size() / 3, ids.size());
-  fmt::print(fp, "<Points>\n");
-  data_array(fp, "Float64", "Points", 3, pts, "{:.10g}");
-  fmt::print(fp, "</Points>\n<Cells>\n");
-  data_array(fp, "Int64", "connectivity", 1, conn, "{}");
-  data_array(fp, "Int64", "offsets", 1, offs, "{}");
-  std::vector<int> ctype(ids.size(), 42);    // VTK_POLYHEDRON
-  data_array(fp, "UInt8", "types", 1, ctype, "{}");
+  begin_piece(fp, pts, conn, offs, std::vector<int>(ids.size(), 42));    // VTK_POLYHEDRON
   data_array(fp, "Int64", "faces", 1, faces, "{}");
   data_array(fp, "Int64", "faceoffsets", 1, faceoffs, "{}");
   fmt::print(fp, "</Cells>\n<CellData Scalars=\"id\">\n");
@@ -298,13 +305,7 @@ void DumpGrainVTK::write_cracks(bigint step)
     types.push_back(7);    // VTK_POLYGON
   }
   FILE *fp = open_piece(piece_name(step, "_cracks", me, true), error);
-  header(fp, pts.size() / 3, id1.size());
-  fmt::print(fp, "<Points>\n");
-  data_array(fp, "Float64", "Points", 3, pts, "{:.10g}");
-  fmt::print(fp, "</Points>\n<Cells>\n");
-  data_array(fp, "Int64", "connectivity", 1, conn, "{}");
-  data_array(fp, "Int64", "offsets", 1, offs, "{}");
-  data_array(fp, "UInt8", "types", 1, types, "{}");
+  begin_piece(fp, pts, conn, offs, types);
   fmt::print(fp, "</Cells>\n<CellData Scalars=\"mode\">\n");
   data_array(fp, "Int32", "mode", 1, mode, "{}");
   data_array(fp, "Int64", "id1", 1, id1, "{}");

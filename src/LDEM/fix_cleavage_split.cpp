@@ -22,6 +22,7 @@
 #include "neighbor.h"
 #include "output.h"
 #include "pair.h"
+#include "platform.h"
 #include "update.h"
 
 #include "ldem_fracture.h"
@@ -49,7 +50,9 @@ enum {
   C_DEFERRED = 4,
   C_CANDIDATES = 5,
   C_CHECKED = 6,
-  C_DT = 7
+  C_DT = 7,
+  C_TCHECK = 8,
+  C_TSPLIT = 9
 };
 // split modes (the same values as the bond states of the cleavage contact)
 enum { SPLIT_TENSION = BOND_BROKEN_TENSION, SPLIT_SHEAR = BOND_BROKEN_SHEAR };
@@ -297,6 +300,13 @@ void FixCleavageSplit::end_of_step()
 
 void FixCleavageSplit::check()
 {
+  const double t0 = platform::walltime();
+  check_grains();
+  count[C_TCHECK] += platform::walltime() - t0;
+}
+
+void FixCleavageSplit::check_grains()
+{
   cstress->compute_peratom();
   double **out = cstress->array_atom;
   const int nlocal = atom->nlocal;
@@ -455,6 +465,13 @@ void FixCleavageSplit::special_add(int i, tagint t)
 ------------------------------------------------------------------------- */
 
 void FixCleavageSplit::split_all()
+{
+  const double t0 = platform::walltime();
+  split_grains();
+  count[C_TSPLIT] += platform::walltime() - t0;
+}
+
+void FixCleavageSplit::split_grains()
 {
   const int ndata = REC_SIZE;
   FixBondHistory *hist = bond->history();

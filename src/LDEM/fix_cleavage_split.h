@@ -55,7 +55,7 @@ class FixCleavageSplit : public Fix {
   void restart(char *) override;
   double memory_usage() override;
 
-  enum { NCOUNT = 8 };
+  enum { NCOUNT = 10 };
 
  private:
   // criterion on the cleavage plane
@@ -71,7 +71,8 @@ class FixCleavageSplit : public Fix {
   double **peratom;    // per grain: generation, refused flag
   // counts (global vector): tension, shear, refused by size/shape, refused by
   // generation, deferred (a bonded neighbour failed too), candidates at the last
-  // check, grains at the last check, time-step changes
+  // check, grains at the last check, time-step changes, wall time in checks and in
+  // splits (s, this rank)
   double count[NCOUNT];
 
   struct Pending {
@@ -94,7 +95,9 @@ class FixCleavageSplit : public Fix {
   int store_local_freq;
 
   void check();
+  void check_grains();
   void split_all();
+  void split_grains();
   void reset_timestep();
   void special_replace(int i, tagint from, tagint to);
   void special_add(int i, tagint t);

@@ -80,6 +80,17 @@ namespace fracture {
     return BOND_INTACT;
   }
 
+  // scale the shear force (Ts, Tt) back to the Coulomb limit Tmax if it exceeds it
+  inline void coulomb_cap(double Tmax, double &Ts, double &Tt)
+  {
+    const double T = std::sqrt(Ts * Ts + Tt * Tt);
+    if (T > Tmax) {
+      const double r = T > 0.0 ? Tmax / T : 0.0;
+      Ts *= r;
+      Tt *= r;
+    }
+  }
+
   /* History at the moment of rupture, chosen so that the facet force is as
      continuous as Coulomb's law allows: a compressed facet keeps its normal
      force (the contact closes at the offset g <= 0), the shear force is kept
@@ -95,12 +106,7 @@ namespace fracture {
       *g = 0.0;
     const double N = c.kc * (*g - dn) > 0.0 ? c.kc * (*g - dn) : 0.0;
     double Ts = Fs, Tt = Ft;
-    const double T = std::sqrt(Ts * Ts + Tt * Tt), Tmax = c.mu * N;
-    if (T > Tmax) {
-      const double r = T > 0.0 ? Tmax / T : 0.0;
-      Ts *= r;
-      Tt *= r;
-    }
+    coulomb_cap(c.mu * N, Ts, Tt);
     if (c.kt > 0.0) {
       *ps = ds - Ts / c.kt;
       *pt = dt - Tt / c.kt;
@@ -121,12 +127,7 @@ namespace fracture {
     *g = Fn < 0.0 ? -Fn / c.kc : 0.0;
     const double N = Fn < 0.0 ? -Fn : 0.0;
     double Ts = Fs, Tt = Ft;
-    const double T = std::sqrt(Ts * Ts + Tt * Tt), Tmax = c.mu * N;
-    if (T > Tmax) {
-      const double r = T > 0.0 ? Tmax / T : 0.0;
-      Ts *= r;
-      Tt *= r;
-    }
+    coulomb_cap(c.mu * N, Ts, Tt);
     *ps = c.kt > 0.0 ? -Ts / c.kt : 0.0;
     *pt = c.kt > 0.0 ? -Tt / c.kt : 0.0;
   }

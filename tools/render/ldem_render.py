@@ -72,6 +72,8 @@ def main():
     ap.add_argument("--origin", type=float, nargs=3, default=None, help="(default: the centre)")
     ap.add_argument("--color", default="generation", help="cell field[:component]")
     ap.add_argument("--title", default=None)
+    ap.add_argument("--alpha", type=float, default=0.12,
+                    help="opacity of the grains that never split (cracks stay visible)")
     args = ap.parse_args()
     import matplotlib
     matplotlib.use("Agg")
@@ -97,7 +99,7 @@ def main():
         field = field[:, int(comp or 0)]
     cmap = plt.get_cmap("viridis")
     gen_colors = {1: (0.95, 0.75, 0.1, 1.0), 2: (0.95, 0.45, 0.05, 1.0), 3: (0.55, 0.2, 0.6, 1.0)}
-    fig = plt.figure(figsize=(5, 7))
+    fig = plt.figure(figsize=(4.5, 7))
     ax = fig.add_subplot(projection="3d")
     faces, colors = [], []
     for P, c in zip(polys, owner):
@@ -109,11 +111,11 @@ def main():
             continue
         faces.append(P)
         if name == "generation":
-            colors.append(gen_colors.get(int(field[c]), (0.78, 0.78, 0.78, 1.0)))
+            colors.append(gen_colors.get(int(field[c]), (0.7, 0.7, 0.7, args.alpha)))
         else:
             lo, hi = np.percentile(field, [2, 98]) if len(field) else (0, 1)
             colors.append(cmap(np.clip((field[c] - lo) / (hi - lo + 1e-300), 0, 1)))
-    ax.add_collection3d(Poly3DCollection(faces, facecolors=colors, edgecolors=(0, 0, 0, 0.15),
+    ax.add_collection3d(Poly3DCollection(faces, facecolors=colors, edgecolors=(0, 0, 0, 0.06),
                                          linewidths=0.2))
     crack_file = args.pvtu[:-5] + "_cracks.pvtu"
     ncr = 0
@@ -129,19 +131,18 @@ def main():
         if cf:
             ax.add_collection3d(Poly3DCollection(cf, facecolors=cc, edgecolors="none"))
     lo, hi = cen.min(0), cen.max(0)
-    span = (hi - lo).max() / 2
-    mid = 0.5 * (lo + hi)
-    ax.set_xlim(mid[0] - span, mid[0] + span)
-    ax.set_ylim(mid[1] - span, mid[1] + span)
-    ax.set_zlim(mid[2] - span, mid[2] + span)
-    ax.set_box_aspect((1, 1, 1))
+    ext = np.maximum(hi - lo, 1e-12 + 0.05 * (hi - lo).max())
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(tuple(ext / ext.max()), zoom=1.3)
     # look along the cut normal
     az = np.degrees(np.arctan2(-nrm[1], -nrm[0]))
     ax.view_init(elev=8, azim=az)
     ax.set_axis_off()
     ax.set_title(args.title or os.path.basename(args.pvtu), fontsize=9)
     if name == "generation":
-        handles = [plt.Rectangle((0, 0), 1, 1, color=(0.78, 0.78, 0.78))] + \
+        handles = [plt.Rectangle((0, 0), 1, 1, color=(0.7, 0.7, 0.7, 0.3))] + \
             [plt.Rectangle((0, 0), 1, 1, color=gen_colors[g]) for g in (1, 2, 3)] + \
             [plt.Rectangle((0, 0), 1, 1, color=(0.85, 0.1, 0.1)),
              plt.Rectangle((0, 0), 1, 1, color=(0.1, 0.2, 0.85))]

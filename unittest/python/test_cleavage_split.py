@@ -258,3 +258,47 @@ def test_too_few_bond_slots_names_extra_bond_per_atom(tmp_path):
     res = run_lammps(script, tmp_path)
     assert res.returncode != 0
     assert "extra/bond/per/atom" in (res.error_message() or ""), res.output[-1500:]
+
+
+# ---------------------------------------------------------------------------
+# output: dump grain/vtk and the renderer
+
+def test_dump_grain_vtk_writes_the_split_grains_and_their_crack(tmp_path):
+    import os
+    import sys
+    sys.path.insert(0, os.path.join(ldemtest.ROOT, "tools", "render"))
+    import ldem_render
+    (tmp_path / "lat.data").write_text(cube_lattice(4, 3, 3, a=A, axis=(0.6, 0.0, 0.8)))
+    (tmp_path / "vtk").mkdir()
+    script = lattice_split_script("on", 2).replace("run 2\n", """compute gs all grain-stress cleavage 1e3 1e3 0
+dump v all grain/vtk 2 vtk/g_*.pvtu stress gs split split
+run 2
+""")
+    res = run_lammps(script, tmp_path, nprocs=2)
+    assert res.returncode == 0, res.output[-3000:]
+    polys, owner, data, ncell = ldem_render.read_pvtu(str(tmp_path / "vtk" / "g_2.pvtu"))
+    assert ncell == 37
+    assert sorted(data["id"].astype(int)) == list(range(1, 38))
+    # closed polyhedra of the grains' volumes (divergence theorem over the lab-frame faces)
+    vol = np.zeros(ncell)
+    for P, c in zip(polys, owner):
+        for k in range(1, len(P) - 1):
+            vol[c] += np.dot(P[0], np.cross(P[k], P[k + 1])) / 6.0
+    assert abs(vol.sum() - 36 * A ** 3) < 1e-9 * 36 * A ** 3
+    gen = dict(zip(data["id"].astype(int), data["generation"]))
+    assert gen[18] == 1 and gen[37] == 1 and sum(gen.values()) == 2
+    assert data["stress"].shape == (37, 6)
+    # the cleavage facet of the split is the one crack; in tension it is mode 1
+    cp, co, cd, nc = ldem_render.read_pvtu(str(tmp_path / "vtk" / "g_2_cracks.pvtu"))
+    assert nc == 1 and sorted([int(cd["id1"][0]), int(cd["id2"][0])]) == [18, 37]
+    mode = int(cd["mode"][0])
+    assert mode in (1, 2)
+    # before the split there is none
+    assert ldem_render.read_pvtu(str(tmp_path / "vtk" / "g_0_cracks.pvtu"))[3] == 0
+    out = tmp_path / "g.png"
+    import subprocess
+    proc = subprocess.run([sys.executable, os.path.join(ldemtest.ROOT, "tools", "render",
+                           "ldem_render.py"), str(tmp_path / "vtk" / "g_2.pvtu"), "-o", str(out)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 10000
