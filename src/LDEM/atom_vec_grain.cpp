@@ -10,6 +10,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix.h"
+#include "force.h"
 #include "modify.h"
 
 #include "ldem_rbsn.h"
@@ -161,6 +162,24 @@ void AtomVecGrain::init()
 
   for (int i = 0; i < nlocal; i++) omega_from_angmom(i);
 
+  // Spatial sorting of the atoms (memory locality of the bond loop).  LAMMPS sizes its sort
+  // bins from the pair cutoff and switches sorting off without one; grains bonded only then
+  // stay in data-file order and every bond reads scattered memory (2-5x slower at 1e5
+  // grains).  Without a pair style and without a bin size from atom_modify sort, the bins
+  // are one mean grain size.  atom_modify sort 0 0 still turns sorting off.
+  if (atom->sortfreq > 0 && atom->userbinsize == 0.0 && !force->pair && atom->natoms > 0) {
+    double vsum = 0.0, vall = 0.0;
+    for (int i = 0; i < nlocal; i++) vsum += volume[i];
+    MPI_Allreduce(&vsum, &vall, 1, MPI_DOUBLE, MPI_SUM, world);
+    if (vall > 0.0) {
+      atom->userbinsize = cbrt(vall / atom->natoms);
+      if (comm->me == 0)
+        utils::logmesg(lmp, "atom_style grain: atoms sorted every {} steps in bins of one mean "
+                       "grain size ({:.4g}); atom_modify sort sets others\n", atom->sortfreq,
+                       atom->userbinsize);
+    }
+  }
+
   // exchange buffer must hold the largest grain, with the bond records that the
   // bond style keeps per bond slot in a fix property/atom (which sets no size of its own)
   maxexchange = 64 + 2 * atom->bond_per_atom + atom->maxspecial + max_shape_size() +
@@ -291,9 +310,13 @@ int AtomVecGrain::pack_shape(const Shape &s, double *buf)
 
 int AtomVecGrain::unpack_shape(Shape &s, const double *buf)
 {
+  // -1 if the encoding is damaged (a truncated or corrupt restart file)
+  if (!(buf[0] >= 2.0 && buf[0] < 1e8) || buf[0] != floor(buf[0])) return -1;
   const int n = (int) buf[0];
-  s.poly.decode(&buf[1], n);
+  if (!s.poly.decode(&buf[1], n)) return -1;
   const int nf = s.poly.faces.size();
+  for (int f = 0; f < nf; f++)
+    if (!std::isfinite(buf[1 + n + f])) return -1;
   s.h.assign(&buf[1 + n], &buf[1 + n + nf]);
   return 1 + n + nf;
 }
@@ -306,7 +329,11 @@ int AtomVecGrain::pack_exchange_bonus(int i, double *buf)
 int AtomVecGrain::unpack_exchange_bonus(int ilocal, double *buf)
 {
   if ((int) shape.size() <= ilocal) shape.resize(atom->nmax);
-  return unpack_shape(shape[ilocal], buf);
+  const int m = unpack_shape(shape[ilocal], buf);
+  if (m < 0)
+    error->one(FLERR, "atom_style grain: the polyhedron of grain {} arrived damaged from another "
+               "rank (exchange buffer overrun?)", atom->tag[ilocal]);
+  return m;
 }
 
 int AtomVecGrain::size_restart_bonus()
@@ -324,7 +351,11 @@ int AtomVecGrain::pack_restart_bonus(int i, double *buf)
 int AtomVecGrain::unpack_restart_bonus(int ilocal, double *buf)
 {
   if ((int) shape.size() <= ilocal) shape.resize(atom->nmax);
-  return unpack_shape(shape[ilocal], buf);
+  const int m = unpack_shape(shape[ilocal], buf);
+  if (m < 0)
+    error->one(FLERR, "atom_style grain: the polyhedron of grain {} in the restart file is "
+               "damaged (truncated or corrupt restart file)", atom->tag[ilocal]);
+  return m;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -7,6 +7,7 @@
 
 #include "atom.h"
 #include "atom_vec_grain.h"
+#include "comm.h"
 #include "error.h"
 #include "tokenizer.h"
 
@@ -230,6 +231,15 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
 
 void FixGrainData::write_data_header(FILE *fp, int mth)
 {
+  // write_data without init (the -restart2data switch) calls this on rank 0 only, before
+  // init() counted the totals: on one rank the local counts are the totals
+  if (nvertices == 0 && comm->nprocs == 1) {
+    AtomVecGrain *av = avec();
+    for (int i = 0; i < atom->nlocal; i++) {
+      nvertices += av->shape[i].poly.verts.size();
+      nfaces += av->shape[i].poly.faces.size();
+    }
+  }
   if (mth == 0) utils::print(fp, "{} vertices\n", nvertices);
   if (mth == 1) utils::print(fp, "{} faces\n", nfaces);
 }

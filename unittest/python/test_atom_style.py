@@ -11,6 +11,7 @@ import shutil
 import numpy as np
 import pytest
 
+import ldemtest
 from ldemtest import READ_DATA, cube_lattice, parse_data, run_lammps, run_voronoi
 
 HEAD = """units si
@@ -276,3 +277,52 @@ run 0 post no
     msg = res.error_message()
     assert msg is not None, res.output[-2000:]
     assert re.search(message, msg), msg
+
+
+def test_grains_are_sorted_in_space_without_a_pair_style(cylinder, tmp_path):
+    """Without a pair cutoff LAMMPS would switch atom sorting off and leave the grains in
+    data-file order; atom_style grain gives the sort bins one mean grain size, so that atoms
+    next to each other in memory are next to each other in space (the bond loop's memory
+    locality).  atom_modify sort 0 0 still turns sorting off."""
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    def memory_order_gap(extra):
+        script = HEAD + extra + READ_DATA.format(file="cyl.data") + """
+bond_style rbsn/aniso
+bond_coeff * 60e9
+run 0 post no
+write_dump all custom order.dump id x y z
+"""
+        res = run_lammps(script, tmp_path)
+        assert res.returncode == 0, res.output[-2000:]
+        rows = np.loadtxt(tmp_path / "order.dump", skiprows=9)
+        x = rows[:, 1:4]
+        return np.median(np.linalg.norm(np.diff(x, axis=0), axis=1)), res.output
+    grain = (np.pi * 0.027**2 * 0.135 / 1000) ** (1 / 3)
+    gap_sorted, out = memory_order_gap("")
+    assert "sorted every 1000 steps in bins of one mean grain size" in out
+    gap_off, out = memory_order_gap("atom_modify sort 0 0.0\n")
+    assert "sorted every" not in out
+    # data-file order (the pre-processor writes its seeds in random order): neighbours in
+    # memory are half the specimen apart; sorted: within about a grain
+    assert gap_off > 4 * grain
+    assert gap_sorted < 2 * grain
+
+
+def test_restart2data_on_one_rank(cylinder, tmp_path):
+    """lmp -restart2data (write_data without init) writes the vertex and face counts."""
+    import subprocess
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    res = run_lammps(HEAD + READ_DATA.format(file="cyl.data") + """
+bond_style zero
+bond_coeff *
+write_restart c.restart
+""", tmp_path)
+    assert res.returncode == 0, res.output[-3000:]
+    proc = subprocess.run([ldemtest.LMP, "-restart2data", "c.restart", "r2d.data", "-log", "none"],
+                          cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    head_a, _ = parse_data(tmp_path / "cyl.data")
+    head_b, _ = parse_data(tmp_path / "r2d.data")
+    assert head_b["vertices"] == head_a["vertices"] > 0
+    assert head_b["faces"] == head_a["faces"] > 0
+    assert_same_data(tmp_path / "cyl.data", tmp_path / "r2d.data")

@@ -259,8 +259,12 @@ def test_three_times_the_estimate_diverges(box, tmp_path):
 
 
 def forces_after(workdir, data, nprocs, newton, steps=100, tag=""):
-    """Velocities of about 1 m/s and spins of about 100 rad/s (facet jumps of 1e-6 m)."""
-    script = f"newton on {newton}\n" + HEAD + READ_DATA.format(file=str(data)) + DYN.format(
+    """Velocities of about 1 m/s and spins of about 100 rad/s (facet jumps of 1e-6 m).
+    Atoms stay in data-file order (no spatial sorting), so that newton bond on and off on
+    one rank list the bonds in the same order; with sorting (atom_style grain's default)
+    the two differ by the round-off of the summation order, as 1 and 2 ranks do."""
+    script = f"newton on {newton}\n" + HEAD + "atom_modify sort 0 0.0\n" + \
+        READ_DATA.format(file=str(data)) + DYN.format(
         seed=77, seed2=78, seed3=79, factor=0.5, every=50, T=7.5e18, L=2e-7) + f"""
 run {steps}
 write_dump all custom f{tag}.dump id fx fy fz tqx tqy tqz x y z modify sort id format float %.17g
