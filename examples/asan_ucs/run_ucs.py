@@ -242,9 +242,12 @@ def main():
                 ui = min(ref_ucs[b], ucs_jaeger(b, 1e30))
                 line += f" {ref_ucs[b] / 1e6:7.1f} {ui / 1e6:13.1f} {100 * (Um[b] / ui - 1):6.1f}"
             print(line)
+    has_ends = any(r["beta"] in (0, 90) for r in results)
     print(f"Jaeger: plane of weakness (cleavage c = {C_CLEAV / 1e6:.1f} MPa, phi = "
-          f"{math.degrees(PHI_CLEAV):g}) with C0 = {C0 / 1e6:.1f} MPa, the mean GBM UCS at beta = 0 "
-          f"and 90" + ("; intact: the model without splitting at the same angle" if reference else ""))
+          f"{math.degrees(PHI_CLEAV):g}) with C0 = {C0 / 1e6:.1f} MPa, "
+          + ("the mean GBM UCS at beta = 0 and 90" if has_ends else
+             "the bonds' Mohr-Coulomb strength (no 0 or 90 degree run in this set)")
+          + ("; intact: the model without splitting at the same angle" if reference else ""))
     print(f"total {total:.1f} s on {jobs} job(s) x {args.np} rank(s); output in {OUT}")
     with open(os.path.join(OUT, "ucs_results.json"), "w") as f:
         json.dump(dict(results=results, total_s=total, jobs=jobs, np=args.np, C0=C0,
