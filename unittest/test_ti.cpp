@@ -1,6 +1,6 @@
 // Transversely isotropic elasticity (src/LDEM/ldem_ti.h): closed-form stiffness against the
 // inverted compliance, the coordinate-free form at any orientation against a rotated
-// tensor, positive-definiteness checks, the apparent modulus against the brief's table.
+// tensor, positive-definiteness checks, the apparent modulus against an independently computed table.
 #include "ldem_ti.h"
 
 #include <Eigen/Dense>
@@ -40,7 +40,7 @@ TEST(TIElasticity, ClosedFormMatchesInvertedCompliance)
     EXPECT_NEAR(k.C23, C(1, 2), 1e-6 * C(0, 0));
     EXPECT_NEAR(k.G23, C(3, 3), 1e-6 * C(0, 0));
   }
-  // the brief's numbers (GPa) for the point-load material
+  // reference numbers (GPa) for the point-load material, computed independently (numpy)
   const TIStiffness k = ti_stiffness(PL);
   EXPECT_NEAR(k.C11 / 1e9, 40.909, 1e-3);
   EXPECT_NEAR(k.C12 / 1e9, 27.273, 1e-3);

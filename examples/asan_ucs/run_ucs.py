@@ -32,7 +32,7 @@ import numpy as np
 
 here = os.path.dirname(os.path.abspath(__file__))
 
-# Asan gneiss (Table 1 of the paper; physics.md 4.3 and 5)
+# Asan gneiss (Table 1 of the paper; formulas in doc/cleavage_split.md 1 and doc/validation.md)
 RHO = 2500.0
 E1, E2, G12, NU12 = 54.4e9, 68.3e9, 17.1e9, 0.2
 C_BOND, PHI_BOND = 59.8e6, math.radians(21.9)
@@ -47,14 +47,15 @@ def rebound_velocity(stress, beta_deg):
 
 
 def E_theory(beta_deg):
-    """Apparent Young's modulus of the TI solid at beta from the plane normal (physics.md 4.4)."""
+    """Apparent Young's modulus of the TI solid at beta from the plane normal:
+    1/E = cos^4/E1 + sin^4/E2 + (1/G12 - 2 nu12/E1) sin^2 cos^2 (Lekhnitskii)."""
     b = math.radians(beta_deg)
     c, s = math.cos(b), math.sin(b)
     return 1.0 / (c**4 / E1 + s**4 / E2 + (1.0 / G12 - 2 * NU12 / E1) * s * s * c * c)
 
 
 def ucs_jaeger(beta_deg, C0):
-    """Jaeger's single plane of weakness in uniaxial compression (physics.md 5)."""
+    """Jaeger's single plane of weakness in uniaxial compression (doc/cleavage_split.md 1)."""
     b = math.radians(beta_deg)
     if b <= PHI_CLEAV or b >= math.pi / 2:
         return C0

@@ -358,6 +358,23 @@ void BondRBSNAniso::store_records()
   const int nlocal = atom->nlocal;
   double rec[REC_SIZE];
 
+  // a facet carries one bond: a pair listed twice in the Bonds section (in either order)
+  // would double its stiffness silently.  With newton bond on, a pair listed in both
+  // orders sits on two atoms; it is seen here when both are on this rank.
+  const int newton = force->newton_bond;
+  for (int i = 0; i < nlocal; i++)
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      const tagint t = atom->bond_atom[i][m];
+      bool twice = false;
+      for (int q = m + 1; q < atom->num_bond[i] && !twice; q++) twice = atom->bond_atom[i][q] == t;
+      const int j = atom->map(t);
+      if (!twice && newton && j >= 0 && j < nlocal && tag[i] < t)
+        for (int q = 0; q < atom->num_bond[j] && !twice; q++) twice = atom->bond_atom[j][q] == tag[i];
+      if (twice)
+        error->one(FLERR, "Bond style rbsn/aniso: the bond between grains {} and {} is listed twice "
+                   "(a duplicated line in the Bonds section of the data file?)", tag[i], t);
+    }
+
   for (int i = 0; i < nlocal; i++)
     for (int m = 0; m < atom->num_bond[i]; m++) {
       if (atom->bond_type[i][m] <= 0) continue;

@@ -13,6 +13,7 @@
 #include "fix_bond_history.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "neighbor.h"
 #include "update.h"
 
@@ -143,6 +144,17 @@ void FixFictitiousStress::init()
 {
   bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
   if (!bond) error->all(FLERR, "Fix fictitious-stress requires bond_style rbsn/aniso");
+  // one TI stiffness per grain: two of these fixes on the same grain would both act
+  for (const auto &f : modify->get_fix_by_style("^fictitious-stress$")) {
+    if (f == this) continue;
+    int mine = 0, all = 0;
+    for (int i = 0; i < atom->nlocal && !mine; i++)
+      if ((atom->mask[i] & groupbit) && (atom->mask[i] & f->groupbit)) mine = 1;
+    MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MAX, world);
+    if (all)
+      error->all(FLERR, "Fix fictitious-stress {} and {} act on the same grains; a grain has one "
+                 "transversely isotropic stiffness (give the fixes disjoint groups)", id, f->id);
+  }
   E_R = bond->E[1];
   for (int t = 2; t <= atom->nbondtypes; t++)
     if (bond->E[t] != E_R)

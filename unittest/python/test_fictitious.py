@@ -247,3 +247,19 @@ def test_single_grain_perturbation(box, tmp_path, force):
     assert scale > 1e-2 * E_R * size * np.linalg.norm(u)
     assert np.linalg.norm(got - want[force]) < 1e-6 * scale, (got, want)
     assert np.linalg.norm(want["compact"] - want["average"]) > 0.1 * scale
+
+
+def test_two_fixes_on_the_same_grains_is_an_error(box, tmp_path):
+    """A grain has one TI stiffness: a second fix fictitious-stress on any of the same
+    grains is an error; on disjoint groups both are allowed."""
+    base = HEAD + READ_DATA.format(file=str(box)) + "\nbond_style rbsn/aniso\nbond_coeff * 50e9\n"
+    line = fix_line(PL, (0, 0, 1))
+    res = run_lammps(base + line + line.replace("fix ", "fix 2nd", 1) + "run 0\n", tmp_path,
+                     timeout=60)
+    assert res.returncode != 0
+    assert "act on the same grains" in (res.error_message() or ""), res.output[-1500:]
+    split = ("region lo block INF INF INF INF INF 0.025 units box\ngroup lo region lo\n"
+             "group hi subtract all lo\n")
+    two = line.replace(" all ", " lo ", 1) + line.replace("fix ", "fix 2nd", 1).replace(" all ", " hi ", 1)
+    res = run_lammps(base + split + two + "run 0\n", tmp_path, timeout=60)
+    assert res.returncode == 0, res.output[-1500:]

@@ -343,3 +343,16 @@ run 50
     for cols in (slice(1, 4), slice(4, 7), slice(7, 10), slice(10, 13)):
         scale = np.abs(a[:, cols]).max()
         assert np.abs(a[:, cols] - b[:, cols]).max() <= 1e-12 * scale
+
+
+def test_a_bond_listed_twice_is_an_error(tmp_path):
+    """A duplicated line in the Bonds section (same or reversed order) would double the
+    facet's stiffness silently."""
+    text = ldemtest.cube_lattice(2, 1, 1, a=0.01)
+    for dup in ("2 1 1 2", "2 1 2 1"):
+        data = text.replace("1 bonds", "2 bonds").replace("1 1 1 2\n", f"1 1 1 2\n{dup}\n")
+        (tmp_path / "dup.data").write_text(data)
+        res = run_lammps(HEAD + READ_DATA.format(file="dup.data") +
+                         "\nbond_style rbsn/aniso\nbond_coeff * 50e9\nrun 0\n", tmp_path)
+        assert res.returncode != 0, dup
+        assert "is listed twice" in (res.error_message() or ""), res.output[-1500:]
