@@ -82,9 +82,25 @@ struct Split {
   tagint P = 0, T2 = 0;
   double Q[2][9], o[2][3], rq[2][4];    // per child: frame change of the parent's records
   std::unordered_map<tagint, const double *> cut;    // neighbour ID -> its cut entry
-  const double *a() const { return d + D_A; }
   int child_of_arm(const double *arm) const { return rbsn::dot(d + D_A, arm) > 0.0 ? 1 : 0; }
 };
+
+// every rank's doubles, in rank order, on every rank
+std::vector<double> allgather(const std::vector<double> &mine, int nprocs, MPI_Comm world)
+{
+  const int n = mine.size();
+  std::vector<int> counts(nprocs), displs(nprocs);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  int ntot = 0;
+  for (int p = 0; p < nprocs; p++) {
+    displs[p] = ntot;
+    ntot += counts[p];
+  }
+  std::vector<double> all(ntot);
+  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, world);
+  return all;
+}
 
 }    // namespace
 
@@ -298,6 +314,13 @@ void FixCleavageSplit::end_of_step()
   check();
 }
 
+// the split of local grain i along its cleavage plane
+SplitGeometry FixCleavageSplit::geometry(int i) const
+{
+  const Vec3 a(avec->axis[i][0], avec->axis[i][1], avec->axis[i][2]);
+  return split_polyhedron(avec->shape[i].poly, a, 1e-9 * cbrt(avec->volume[i]));
+}
+
 void FixCleavageSplit::check()
 {
   const double t0 = platform::walltime();
@@ -331,10 +354,7 @@ void FixCleavageSplit::check_grains()
       nref_gen += 1.0;
       continue;
     }
-    const auto &shape = avec->shape[i];
-    const Vec3 a(avec->axis[i][0], avec->axis[i][1], avec->axis[i][2]);
-    const double size = cbrt(avec->volume[i]);
-    const SplitGeometry g = split_polyhedron(shape.poly, a, 1e-9 * size);
+    const SplitGeometry g = geometry(i);
     bool ok = g.ok;
     for (int k = 0; ok && k < 2; k++)
       if (g.child[k].volume < min_volume ||
@@ -350,32 +370,20 @@ void FixCleavageSplit::check_grains()
 
   // every rank learns the candidates (tag, utilization): a grain splits only if no
   // bonded neighbour fails more (one of two touching grains per check)
-  int nmine = cand.size();
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
-  MPI_Allgather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  int ntotal = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = 2 * ntotal;
-    ntotal += counts[p];
-    counts[p] *= 2;
-  }
-  double sums[4] = {nchecked, nref_size, nref_gen, (double) ntotal}, allsums[4];
+  double sums[4] = {nchecked, nref_size, nref_gen, (double) cand.size()}, allsums[4];
   MPI_Allreduce(sums, allsums, 4, MPI_DOUBLE, MPI_SUM, world);
+  const bigint ntotal = (bigint) allsums[3];
   count[C_CHECKED] = allsums[0];
   count[C_REFUSED_SIZE] += allsums[1];
   count[C_REFUSED_GENERATION] += allsums[2];
   count[C_CANDIDATES] = ntotal;
   if (ntotal == 0) return;
 
-  std::vector<double> mine(2 * nmine), all(2 * ntotal);
-  for (int k = 0; k < nmine; k++) {
-    mine[2 * k] = (double) cand[k].tag;
-    mine[2 * k + 1] = cand[k].util;
-  }
-  MPI_Allgatherv(mine.data(), 2 * nmine, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, world);
+  std::vector<double> mine;
+  for (const Cand &c : cand) mine.insert(mine.end(), {(double) c.tag, c.util});
+  const std::vector<double> all = allgather(mine, comm->nprocs, world);
   std::unordered_map<tagint, double> util_of;
-  for (int k = 0; k < ntotal; k++) util_of[(tagint) all[2 * k]] = all[2 * k + 1];
+  for (std::size_t k = 0; k + 1 < all.size(); k += 2) util_of[(tagint) all[k]] = all[k + 1];
 
   double ndeferred = 0.0;
   int **nspecial = atom->nspecial;
@@ -478,8 +486,9 @@ void FixCleavageSplit::split_grains()
   tagint *tag = atom->tag;
   const int newton = force->newton_bond;
 
-  // 1. descriptors of this rank's splits
+  // 1. descriptors of this rank's splits (their geometry is kept for step 3)
   std::vector<double> mine;
+  std::unordered_map<tagint, SplitGeometry> geo;
   for (const Pending &p : pending) {
     const int i = atom->map(p.tag);
     if (i < 0 || i >= atom->nlocal)
@@ -487,7 +496,7 @@ void FixCleavageSplit::split_grains()
                  "split", p.tag);
     const Vec3 a(avec->axis[i][0], avec->axis[i][1], avec->axis[i][2]);
     const auto &shape = avec->shape[i];
-    const SplitGeometry g = split_polyhedron(shape.poly, a, 1e-9 * cbrt(avec->volume[i]));
+    const SplitGeometry &g = geo[p.tag] = geometry(i);
     if (!g.ok) error->one(FLERR, "Fix cleavage-split: the split of grain {} failed", p.tag);
     const std::size_t start = mine.size();
     mine.resize(start + D_HEAD, 0.0);
@@ -538,17 +547,8 @@ void FixCleavageSplit::split_grains()
   }
 
   // 2. every rank gets every descriptor; new IDs follow the parents' order
-  int nmine = mine.size();
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
-  MPI_Allgather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  int ntot = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = ntot;
-    ntot += counts[p];
-  }
-  std::vector<double> all(ntot);
-  MPI_Allgatherv(mine.data(), nmine, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, world);
+  const std::vector<double> all = allgather(mine, comm->nprocs, world);
+  const int ntot = all.size();
   std::vector<Split> splits;
   for (int pos = 0; pos < ntot;) {
     Split s;
@@ -598,6 +598,27 @@ void FixCleavageSplit::split_grains()
     if (c == 1 && endP == record::END_A) record::swap_ends(rec);
   };
 
+  // the records of a bond (record r0, partner t) of parent s for its children: out[0] and
+  // out[1] for a cut facet, out[c] for the child c that holds the facet; returns the mask
+  // of the children it goes to (bit c for child c)
+  auto child_records = [&](const Split &s, const double *r0, tagint t, double out[2][REC_SIZE]) {
+    const int endP = record::end_of(s.P, t);
+    auto cut = s.cut.find(t);
+    if (cut != s.cut.end()) {
+      for (int c = 0; c < 2; c++) {
+        const double *pp = cut->second + 1 + c * CUT_PART;
+        record::split_part(r0, endP, pp[0], pp + 1, pp + 4, out[c]);
+        to_child(s, out[c], endP, c);
+      }
+      return 3;
+    }
+    const int c = s.child_of_arm(r0 + (endP == record::END_A ? REC_ARMA : REC_ARMB));
+    for (int k = 0; k < REC_SIZE; k++) out[c][k] = r0[k];
+    to_child(s, out[c], endP, c);
+    return 1 << c;
+  };
+  double out[2][REC_SIZE];
+
   // (P, partner, mask of children it is bonded to) for the special lists
   std::vector<double> links;
   bigint slots_added = 0;
@@ -628,7 +649,7 @@ void FixCleavageSplit::split_grains()
     const Mat3 RP = quat_to_rotation(qP);
     const AtomVecGrain::Shape parent = avec->shape[i];
     const Vec3 a(s.d[D_A], s.d[D_A + 1], s.d[D_A + 2]);
-    const SplitGeometry g = split_polyhedron(parent.poly, a, 1e-9 * cbrt(avec->volume[i]));
+    const SplitGeometry &g = geo.at(p.tag);
     const double rho = atom->rmass[i] / (g.child[0].volume + g.child[1].volume);
     const double gen = peratom[i][PA_GENERATION] + 1.0;
     const double dist = (g.child[1].centroid - g.child[0].centroid).norm();
@@ -686,26 +707,10 @@ void FixCleavageSplit::split_grains()
     // the parent's bonds go to the child that holds their facet; cut facets to both
     for (int m = 0; m < nb; m++) {
       const tagint t = partners[m];
-      const int endP = record::end_of(s.P, t);
-      const double *r0 = &recs[(std::size_t) m * ndata];
-      auto cut = s.cut.find(t);
-      int cmask = 0;
-      if (cut != s.cut.end()) {
-        for (int c = 0; c < 2; c++) {
-          const double *pp = cut->second + 1 + c * CUT_PART;
-          record::split_part(r0, endP, pp[0], pp + 1, pp + 4, rec.data());
-          to_child(s, rec.data(), endP, c);
-          append_bond(c ? j : i, btypes[m], t, rec.data());
-        }
-        slots_added++;
-        cmask = 3;
-      } else {
-        const int c = s.child_of_arm(r0 + (endP == record::END_A ? REC_ARMA : REC_ARMB));
-        for (int k = 0; k < ndata; k++) rec[k] = r0[k];
-        to_child(s, rec.data(), endP, c);
-        append_bond(c ? j : i, btypes[m], t, rec.data());
-        cmask = 1 << c;
-      }
+      const int cmask = child_records(s, &recs[(std::size_t) m * ndata], t, out);
+      for (int c = 0; c < 2; c++)
+        if (cmask & (1 << c)) append_bond(c ? j : i, btypes[m], t, out[c]);
+      if (cmask == 3) slots_added++;
       links.insert(links.end(), {(double) s.P, (double) t, (double) cmask});
     }
 
@@ -765,45 +770,25 @@ void FixCleavageSplit::split_grains()
       const Split &s = splits[it->second];
       if (atom->bond_atom[i][m] != s.P) continue;
       const tagint t = tag[i];
-      const int endP = record::end_of(s.P, t);
       for (int k = 0; k < ndata; k++) rec[k] = hist->get_atom_value(i, m, k);
-      auto cut = s.cut.find(t);
-      int cmask;
-      if (cut != s.cut.end()) {
-        std::vector<double> r1(ndata);
-        const double *p0 = cut->second + 1, *p1 = cut->second + 1 + CUT_PART;
-        record::split_part(rec.data(), endP, p1[0], p1 + 1, p1 + 4, r1.data());
-        to_child(s, r1.data(), endP, 1);
-        record::split_part(rec.data(), endP, p0[0], p0 + 1, p0 + 4, rec.data());
-        to_child(s, rec.data(), endP, 0);
-        for (int k = 0; k < ndata; k++) hist->update_atom_value(i, m, k, rec[k]);
-        append_bond(i, atom->bond_type[i][m], s.T2, r1.data());
+      const int cmask = child_records(s, rec.data(), t, out);
+      // the slot keeps the part of child 0 (or the child that holds the facet); child 1's
+      // part of a cut facet is a new slot
+      const int c = cmask == 2 ? 1 : 0;
+      for (int k = 0; k < ndata; k++) hist->update_atom_value(i, m, k, out[c][k]);
+      if (c == 1) atom->bond_atom[i][m] = s.T2;
+      if (cmask == 3) {
+        append_bond(i, atom->bond_type[i][m], s.T2, out[1]);
         slots_added++;
-        cmask = 3;
-      } else {
-        const int c = s.child_of_arm(&rec[endP == record::END_A ? REC_ARMA : REC_ARMB]);
-        to_child(s, rec.data(), endP, c);
-        for (int k = 0; k < ndata; k++) hist->update_atom_value(i, m, k, rec[k]);
-        if (c == 1) atom->bond_atom[i][m] = s.T2;
-        cmask = 1 << c;
       }
       links.insert(links.end(), {(double) s.P, (double) t, (double) cmask});
     }
   }
 
   // 5. every rank learns which child each neighbour of a split grain is bonded to
-  int nl = links.size();
-  MPI_Allgather(&nl, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  ntot = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = ntot;
-    ntot += counts[p];
-  }
-  std::vector<double> alllinks(ntot);
-  MPI_Allgatherv(links.data(), nl, MPI_DOUBLE, alllinks.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, world);
+  const std::vector<double> alllinks = allgather(links, comm->nprocs, world);
   std::unordered_map<tagint, std::unordered_map<tagint, int>> link_of;    // P -> partner -> mask
-  for (int k = 0; k + 2 < ntot; k += 3)
+  for (std::size_t k = 0; k + 2 < alllinks.size(); k += 3)
     link_of[(tagint) alllinks[k]][(tagint) alllinks[k + 1]] |= (int) alllinks[k + 2];
 
   // special lists and the neighbours' faces

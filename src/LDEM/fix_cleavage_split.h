@@ -25,6 +25,7 @@ FixStyle(cleavage-split,FixCleavageSplit);
 #define LMP_FIX_CLEAVAGE_SPLIT_H
 
 #include "fix.h"
+#include "ldem_split.h"
 
 #include <vector>
 
@@ -95,6 +96,7 @@ class FixCleavageSplit : public Fix {
   int store_local_freq;
 
   void check();
+  LDEM::SplitGeometry geometry(int i) const;
   void check_grains();
   void split_all();
   void split_grains();

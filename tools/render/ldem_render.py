@@ -101,6 +101,7 @@ def main():
     gen_colors = {1: (0.95, 0.75, 0.1, 1.0), 2: (0.95, 0.45, 0.05, 1.0), 3: (0.55, 0.2, 0.6, 1.0)}
     fig = plt.figure(figsize=(4.5, 7))
     ax = fig.add_subplot(projection="3d")
+    flo, fhi = np.percentile(field, [2, 98]) if len(field) else (0.0, 1.0)
     faces, colors = [], []
     for P, c in zip(polys, owner):
         if not keep[c]:
@@ -113,8 +114,7 @@ def main():
         if name == "generation":
             colors.append(gen_colors.get(int(field[c]), (0.7, 0.7, 0.7, args.alpha)))
         else:
-            lo, hi = np.percentile(field, [2, 98]) if len(field) else (0, 1)
-            colors.append(cmap(np.clip((field[c] - lo) / (hi - lo + 1e-300), 0, 1)))
+            colors.append(cmap(np.clip((field[c] - flo) / (fhi - flo + 1e-300), 0, 1)))
     ax.add_collection3d(Poly3DCollection(faces, facecolors=colors, edgecolors=(0, 0, 0, 0.06),
                                          linewidths=0.2))
     crack_file = args.pvtu[:-5] + "_cracks.pvtu"
