@@ -11,6 +11,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_bond_history.h"
+#include "fix_grain_data.h"
 #include "fix_store_local.h"
 #include "force.h"
 #include "math_const.h"
@@ -375,12 +376,33 @@ void BondRBSNAniso::store_records()
                    "(a duplicated line in the Bonds section of the data file?)", tag[i], t);
     }
 
+  // records from a data file's Bond Records section (a run written by write_data),
+  // else fresh ones from the faces (the reference state is the present one)
+  auto data = dynamic_cast<FixGrainData *>(modify->get_fix_by_id("LDEM_GRAINS"));
+  const bool from_file = data && data->pending();
+  if (from_file) {
+    int missing = 0;
+    for (int i = 0; i < nlocal && !missing; i++)
+      for (int m = 0; m < atom->num_bond[i]; m++)
+        if (atom->bond_type[i][m] > 0 && !data->record(tag[i], atom->bond_atom[i][m])) missing = 1;
+    int any;
+    MPI_Allreduce(&missing, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any) data->share_records();
+  }
   for (int i = 0; i < nlocal; i++)
     for (int m = 0; m < atom->num_bond[i]; m++) {
       if (atom->bond_type[i][m] <= 0) continue;
-      record_from_face(i, m, rec);
+      if (from_file) {
+        const double *r = data->record(tag[i], atom->bond_atom[i][m]);
+        if (!r)
+          error->one(FLERR, "Bond style rbsn/aniso: the data file's Bond Records section has no "
+                     "record of the bond between grains {} and {}", tag[i], atom->bond_atom[i][m]);
+        for (int k = 0; k < REC_SIZE; k++) rec[k] = r[k];
+      } else
+        record_from_face(i, m, rec);
       for (int k = 0; k < REC_SIZE; k++) fix_bond_history->update_atom_value(i, m, k, rec[k]);
     }
+  if (from_file) data->clear_records();
 
   // A's record replaces B's, one bond slot per round
   const int nall = nlocal + atom->nghost;

@@ -269,7 +269,7 @@ FixCleavageSplit::~FixCleavageSplit()
 
 int FixCleavageSplit::setmask()
 {
-  return PRE_EXCHANGE | END_OF_STEP;
+  return PRE_EXCHANGE | END_OF_STEP | POST_RUN;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -311,7 +311,28 @@ void FixCleavageSplit::end_of_step()
 {
   if (dt_check) reset_timestep();
   if (update->ntimestep % nevery) return;
+  // a grain that fails now splits at the next step, which this run does not have:
+  // the next run checks it in its setup, from the same state
+  if (update->ntimestep == update->laststep) return;
   check();
+}
+
+/* ----------------------------------------------------------------------
+   a run that starts on a check step checks in its setup (forces are ready):
+   the check the previous run left to this one at its last step.  Nothing is
+   pending between runs, so restart and data files hold the whole state.
+------------------------------------------------------------------------- */
+
+void FixCleavageSplit::setup(int /*vflag*/)
+{
+  if (update->ntimestep > 0 && update->ntimestep % nevery == 0 && update->nsteps > 0) check();
+}
+
+void FixCleavageSplit::post_run()
+{
+  pending.clear();
+  npending_all = 0;
+  next_reneighbor = -1;
 }
 
 // the split of local grain i along its cleavage plane
@@ -415,11 +436,6 @@ void FixCleavageSplit::check_grains()
 /* ----------------------------------------------------------------------
    the splits decided at the last check, before LAMMPS migrates atoms
 ------------------------------------------------------------------------- */
-
-void FixCleavageSplit::setup_pre_exchange()
-{
-  if (npending_all) split_all();
-}
 
 void FixCleavageSplit::pre_exchange()
 {

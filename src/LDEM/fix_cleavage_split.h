@@ -38,7 +38,8 @@ class FixCleavageSplit : public Fix {
   int setmask() override;
   void post_constructor() override;
   void init() override;
-  void setup_pre_exchange() override;
+  void setup(int) override;
+  void post_run() override;
   void pre_exchange() override;
   void end_of_step() override;
   double compute_vector(int) override;

@@ -7,8 +7,12 @@
 
 #include "atom.h"
 #include "atom_vec_grain.h"
+#include "bond_rbsn_aniso.h"
 #include "comm.h"
 #include "error.h"
+#include "fix_bond_history.h"
+#include "force.h"
+#include "ldem_rbsn.h"
 #include "tokenizer.h"
 
 #include <cmath>
@@ -17,12 +21,25 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
-enum { GRAINS = 0, VERTICES = 1, FACES = 2 };
+enum { GRAINS = 0, VERTICES = 1, FACES = 2, RECORDS = 3 };
+
+// a bond record takes NPART lines of at most PER_LINE values: read_data passes
+// lines of up to 255 characters, and a value takes up to 24 (%.17g)
+static constexpr int PER_LINE = 8;
+static constexpr int NPART = (LDEM::REC_SIZE + PER_LINE - 1) / PER_LINE;
+static int part_size(int part)
+{
+  return part < NPART - 1 ? PER_LINE : LDEM::REC_SIZE - PER_LINE * (NPART - 1);
+}
+static std::pair<tagint, tagint> bond_key(tagint a, tagint b)
+{
+  return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+}
 
 /* ---------------------------------------------------------------------- */
 
 FixGrainData::FixGrainData(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), nvertices(0), nfaces(0), maxnv(0)
+    Fix(_lmp, narg, arg), nvertices(0), nfaces(0), maxnv(0), nrecords(0), records_pending(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix GRAIN/DATA command");
   wd_header = 2;
@@ -44,6 +61,33 @@ AtomVecGrain *FixGrainData::avec()
 void FixGrainData::init()
 {
   count_totals();
+  // the Bond Records section: written once the bond style holds records
+  nrecords = 0;
+  wd_header = 2;
+  wd_section = 3;
+  if (stored_history()) {
+    bigint mine = 0;
+    const int newton = force->newton_bond;
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int m = 0; m < atom->num_bond[i]; m++)
+        if (atom->bond_type[i][m] > 0 && (newton || atom->tag[i] < atom->bond_atom[i][m])) mine++;
+    MPI_Allreduce(&mine, &nrecords, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (nrecords > 0) {
+      wd_header = 3;
+      wd_section = 4;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the history fix of bond_style rbsn/aniso once it holds the bond records
+------------------------------------------------------------------------- */
+
+FixBondHistory *FixGrainData::stored_history()
+{
+  auto bond = dynamic_cast<BondRBSNAniso *>(force->bond);
+  if (!bond || !bond->history() || !bond->history()->stored_flag) return nullptr;
+  return bond->history();
 }
 
 void FixGrainData::count_totals()
@@ -80,6 +124,8 @@ void FixGrainData::read_data_header(char *line)
     nvertices = n;
   else if (strstr(line, "faces"))
     nfaces = n;
+  else if (strstr(line, "records"))
+    nrecords = n;
   else
     error->all(FLERR, "Fix {} cannot read data file header line: {}", id, utils::trim(line));
 }
@@ -97,6 +143,12 @@ bigint FixGrainData::read_data_skip_lines(char *keyword)
       error->all(FLERR, "Data file has a Faces section but no 'N faces' header line");
     return nfaces;
   }
+  if (strcmp(keyword, "Bond Records") == 0) {
+    if (nrecords <= 0)
+      error->all(FLERR, "Data file has a Bond Records section but no 'N bond records' header "
+                 "line");
+    return nrecords * NPART;
+  }
   error->all(FLERR, "Fix {} cannot read data file section {}", id, keyword);
   return 0;
 }
@@ -107,6 +159,10 @@ bigint FixGrainData::read_data_skip_lines(char *keyword)
 
 void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_offset)
 {
+  if (strcmp(keyword, "Bond Records") == 0) {
+    read_records(n, buf, id_offset);
+    return;
+  }
   AtomVecGrain *av = avec();
   const int section = strcmp(keyword, "Grains") == 0 ? GRAINS
       : strcmp(keyword, "Vertices") == 0             ? VERTICES
@@ -227,6 +283,111 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
                keyword, n - nall, n);
 }
 
+/* ----------------------------------------------------------------------
+   one chunk of the Bond Records section: "ID1 ID2 part v_0 ... v_k" with the
+   record of the bond ID1-ID2 in NPART lines.  A rank keeps the records of the
+   bonds of the grains it owns (the bond style asks for them on its first
+   force evaluation; share_records() covers grains that moved in between).
+------------------------------------------------------------------------- */
+
+void FixGrainData::read_records(int n, char *buf, tagint id_offset)
+{
+  if (atom->map_style == Atom::MAP_NONE) error->all(FLERR, "Fix {} requires an atom map", id);
+  const int nlocal = atom->nlocal;
+  records_pending = 1;
+  for (int iline = 0; iline < n; iline++) {
+    char *next = strchr(buf, '\n');
+    if (!next) error->all(FLERR, "Unexpected end of data file in the Bond Records section");
+    *next = '\0';
+    std::string line(buf);
+    buf = next + 1;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    auto words = Tokenizer(line).as_vector();
+    if (words.empty()) error->all(FLERR, "Blank line inside the Bond Records section of the data file");
+    if (words.size() < 4)
+      error->all(FLERR, "Bond Records section: line '{}' is too short (ID1 ID2 part values...)",
+                 utils::trim(line));
+    const tagint a = utils::tnumeric(FLERR, words[0], false, lmp) + id_offset;
+    const tagint b = utils::tnumeric(FLERR, words[1], false, lmp) + id_offset;
+    const int part = utils::inumeric(FLERR, words[2], false, lmp);
+    if (a <= 0 || b <= 0 || a == b || a > atom->map_tag_max || b > atom->map_tag_max)
+      error->all(FLERR, "Bond Records section: bond {} {} refers to grains that do not exist", a, b);
+    if (part < 0 || part >= NPART)
+      error->all(FLERR, "Bond Records section: part {} of bond {} {} is not in 0..{} (a file "
+                 "written by another version of LDEM?)", part, a, b, NPART - 1);
+    if ((int) words.size() != 3 + part_size(part))
+      error->all(FLERR, "Bond Records section: part {} of bond {} {} has {} values, expected {}; "
+                 "truncated line?", part, a, b, words.size() - 3, part_size(part));
+    const int ia = atom->map(a), ib = atom->map(b);
+    if (!((ia >= 0 && ia < nlocal) || (ib >= 0 && ib < nlocal))) continue;
+    Record &r = records[bond_key(a, b)];
+    if (r.v.empty()) r.v.assign(LDEM::REC_SIZE, 0.0);
+    if (r.parts & (1 << part))
+      error->one(FLERR, "Bond Records section: part {} of bond {} {} is given twice", part, a, b);
+    r.parts |= 1 << part;
+    for (int k = 0; k < part_size(part); k++) {
+      const double v = utils::numeric(FLERR, words[3 + k], false, lmp);
+      if (!std::isfinite(v))
+        error->one(FLERR, "Bond Records section: bond {} {} has a value that is not finite", a, b);
+      r.v[PER_LINE * part + k] = v;
+    }
+  }
+}
+
+const double *FixGrainData::record(tagint a, tagint b)
+{
+  auto it = records.find(bond_key(a, b));
+  if (it == records.end()) return nullptr;
+  if (it->second.parts != (1 << NPART) - 1)
+    error->one(FLERR, "Bond Records section: the record of bond {} {} is incomplete (lines "
+               "missing from the data file)", a, b);
+  return it->second.v.data();
+}
+
+void FixGrainData::clear_records()
+{
+  records.clear();
+  records_pending = 0;
+}
+
+/* ----------------------------------------------------------------------
+   pass every rank's records round the ring; each rank keeps those of the
+   bonds of its own grains.  Only needed when grains changed rank between
+   read_data and the first run (displace_atoms, balance, ...).
+------------------------------------------------------------------------- */
+
+void FixGrainData::share_records()
+{
+  const int per = 3 + LDEM::REC_SIZE;
+  std::vector<double> buf;
+  buf.reserve(records.size() * per);
+  for (const auto &kv : records) {
+    buf.push_back(ubuf(kv.first.first).d);
+    buf.push_back(ubuf(kv.first.second).d);
+    buf.push_back(kv.second.parts);
+    buf.insert(buf.end(), kv.second.v.begin(), kv.second.v.end());
+  }
+  comm->ring(buf.size(), sizeof(double), buf.data(), 0, ring_callback, nullptr, (void *) this, 0);
+}
+
+void FixGrainData::ring_callback(int n, char *cbuf, void *ptr)
+{
+  auto self = (FixGrainData *) ptr;
+  const double *buf = (const double *) cbuf;
+  const int per = 3 + LDEM::REC_SIZE;
+  const int nlocal = self->atom->nlocal;
+  for (int m = 0; m + per <= n; m += per) {
+    const tagint a = (tagint) ubuf(buf[m]).i, b = (tagint) ubuf(buf[m + 1]).i;
+    const int ia = self->atom->map(a), ib = self->atom->map(b);
+    if (!((ia >= 0 && ia < nlocal) || (ib >= 0 && ib < nlocal))) continue;
+    Record &r = self->records[std::make_pair(a, b)];
+    if (r.parts == (1 << NPART) - 1) continue;
+    r.parts = (int) buf[m + 2];
+    r.v.assign(buf + m + 3, buf + m + per);
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixGrainData::write_data_header(FILE *fp, int mth)
@@ -242,6 +403,7 @@ void FixGrainData::write_data_header(FILE *fp, int mth)
   }
   if (mth == 0) utils::print(fp, "{} vertices\n", nvertices);
   if (mth == 1) utils::print(fp, "{} faces\n", nfaces);
+  if (mth == 2) utils::print(fp, "{} bond records\n", nrecords);
 }
 
 void FixGrainData::write_data_section_size(int mth, int &nx, int &ny)
@@ -256,9 +418,16 @@ void FixGrainData::write_data_section_size(int mth, int &nx, int &ny)
   } else if (mth == VERTICES) {
     for (int i = 0; i < nlocal; i++) nx += av->shape[i].poly.verts.size();
     ny = 5;
-  } else {
+  } else if (mth == FACES) {
     for (int i = 0; i < nlocal; i++) nx += av->shape[i].poly.faces.size();
     ny = 5 + maxnv;
+  } else {
+    const int newton = force->newton_bond;
+    for (int i = 0; i < nlocal; i++)
+      for (int m = 0; m < atom->num_bond[i]; m++)
+        if (atom->bond_type[i][m] > 0 && (newton || atom->tag[i] < atom->bond_atom[i][m]))
+          nx += NPART;
+    ny = 3 + PER_LINE;
   }
 }
 
@@ -270,6 +439,22 @@ void FixGrainData::write_data_section_pack(int mth, double **buf)
   double **x = atom->x;
   double **quat = atom->quat;
   int m = 0;
+  if (mth == RECORDS) {
+    FixBondHistory *hist = stored_history();
+    const int newton = force->newton_bond;
+    for (int i = 0; i < nlocal; i++)
+      for (int j = 0; j < atom->num_bond[i]; j++) {
+        if (atom->bond_type[i][j] <= 0 || !(newton || tag[i] < atom->bond_atom[i][j])) continue;
+        for (int part = 0; part < NPART; part++, m++) {
+          buf[m][0] = ubuf(tag[i]).d;
+          buf[m][1] = ubuf(atom->bond_atom[i][j]).d;
+          buf[m][2] = part;
+          for (int k = 0; k < PER_LINE; k++)
+            buf[m][3 + k] = k < part_size(part) ? hist->get_atom_value(i, j, PER_LINE * part + k) : 0.0;
+        }
+      }
+    return;
+  }
   for (int i = 0; i < nlocal; i++) {
     const auto &shape = av->shape[i];
     const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
@@ -304,7 +489,7 @@ void FixGrainData::write_data_section_pack(int mth, double **buf)
 
 void FixGrainData::write_data_section_keyword(int mth, FILE *fp)
 {
-  static const char *names[] = {"Grains", "Vertices", "Faces"};
+  static const char *names[] = {"Grains", "Vertices", "Faces", "Bond Records"};
   utils::print(fp, "\n{}\n\n", names[mth]);
 }
 
@@ -319,6 +504,11 @@ void FixGrainData::write_data_section(int mth, FILE *fp, int n, double **buf, in
     } else if (mth == VERTICES) {
       fmt::print(fp, "{} {} {:.17g} {:.17g} {:.17g}\n", t, (int) buf[m][1], buf[m][2], buf[m][3],
                  buf[m][4]);
+    } else if (mth == RECORDS) {
+      const int part = (int) buf[m][2];
+      fmt::print(fp, "{} {} {}", t, (tagint) ubuf(buf[m][1]).i, part);
+      for (int k = 0; k < part_size(part); k++) fmt::print(fp, " {:.17g}", buf[m][3 + k]);
+      fputc('\n', fp);
     } else {
       const int nv = (int) buf[m][4];
       fmt::print(fp, "{} {} {} {:.17g} {}", t, (int) buf[m][1], (tagint) ubuf(buf[m][2]).i,

@@ -14,7 +14,8 @@ ROOT = os.environ.get("LDEM_ROOT", os.path.dirname(os.path.dirname(os.path.dirna
     os.path.abspath(__file__)))))
 
 READ_DATA = ("read_data {file} fix LDEM_GRAINS NULL Grains "
-             "fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces")
+             "fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces "
+             'fix LDEM_GRAINS records "Bond Records"')
 
 
 class LammpsResult:

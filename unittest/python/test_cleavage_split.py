@@ -214,6 +214,49 @@ run 0
     assert re.search(r"^\s*2\s+37\s+\d+\s+1\s+0\s+0\s*$", res.log, re.M), res.log[-2000:]
 
 
+@pytest.mark.parametrize("newton,nprocs,balance", [("on", 1, ""), ("off", 2, ""),
+                                                    ("on", 2, "balance 1.0 x 0.2\n")])
+def test_write_data_after_a_split_continues_with_the_same_forces(tmp_path, newton, nprocs,
+                                                                  balance):
+    """write_data after a split (a broken cleavage facet, two cut facets, a strained
+    lattice), then read_data of that file: the same forces and torques at the first step
+    of the new run.  On 2 ranks, and with the grains moved to other ranks by balance
+    between read_data and the run (the records travel round the ranks)."""
+    (tmp_path / "lat.data").write_text(cube_lattice(4, 3, 3, a=A, axis=(0.6, 0.0, 0.8)))
+    script = lattice_split_script(newton, nprocs).replace("run 2\n", "run 2\nwrite_data split.data\n")
+    res = run_lammps(script, tmp_path, nprocs=nprocs)
+    assert res.returncode == 0, res.output[-3000:]
+    text = (tmp_path / "split.data").read_text()
+    assert "Bond Records" in text and max(len(l) for l in text.splitlines()) < 255
+    proc = "processors 2 1 1\n" if nprocs == 2 else ""
+    # the data file has Bond Coeffs: the bond style comes before read_data
+    res = run_lammps(head(newton) + proc + "bond_style rbsn/aniso\n" +
+                     READ.format(file="split.data") + f"""
+{balance}{BONDS}
+group centre id 18
+fix split centre cleavage-split 1e3 1e3 0 every 1
+compute own all property/atom proc
+dump d all custom 1 r.dump id mass x y z vx vy vz fx fy fz tqx tqy tqz c_own
+dump_modify d sort id format float %.17g
+thermo_style custom step atoms bonds f_split[1]
+run 0
+""", tmp_path, nprocs=nprocs, name="in.reread")
+    assert res.returncode == 0, res.output[-3000:]
+    a = read_dump(tmp_path / "f.dump")[2]
+    r = list(read_dump(tmp_path / "r.dump").values())[0]
+    assert len(r) == 37
+    scale = np.abs(a[:, 8:14]).max()
+    assert np.abs(r[:, 8:14] - a[:, 8:14]).max() < 1e-12 * scale
+    if balance:
+        # the run started with grains on other ranks than read_data put them on
+        assert (r[:, 14] != a[:, 20]).any()
+    # a read_data without the records keyword stops at the header line (LAMMPS' own
+    # error) instead of starting the bonds unstrained and the contact unloaded
+    res = run_lammps(head(newton) + "bond_style rbsn/aniso\n" + READ.format(file="split.data").replace(
+        ' fix LDEM_GRAINS records "Bond Records"', "") + "\n", tmp_path, name="in.norec")
+    assert "bond records" in (res.error_message() or ""), res.output[-1500:]
+
+
 # ---------------------------------------------------------------------------
 # bad input
 
