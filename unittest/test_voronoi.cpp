@@ -72,6 +72,48 @@ const Tessellation &cylinder(bool inscribed)
   return inscribed ? Ti : Te;
 }
 
+// every interior face of grain i with neighbour j exists on grain j with
+// neighbour i: same area, opposite normal, same centroid, on the bisector of
+// the two nuclei.  Returns the number of facet sides checked.
+int check_facets_match(const Tessellation &T, const char *name)
+{
+  const double amean = mean_interior_area(T);
+  int checked = 0;
+  double worst_area = 0.0, worst_avec = 0.0, worst_normal = 0.0;
+  for (int i = 0; i < (int) T.cells.size(); i++) {
+    const auto &c = T.cells[i];
+    for (int f = 0; f < (int) c.faces.size(); f++) {
+      const std::int64_t j = c.faces[f].tag;
+      if (j <= 0) continue;
+      EXPECT_NE(j, i + 1);
+      EXPECT_LE(j, (std::int64_t) T.cells.size());
+      if (j == i + 1 || j > (std::int64_t) T.cells.size()) return checked;
+      const int g = find_face(T.cells[j - 1], i + 1);
+      EXPECT_GE(g, 0) << "face " << i + 1 << "|" << j << " missing on grain " << j;
+      if (g < 0) return checked;
+      const FacetProperties a = c.facet(f), b = T.cells[j - 1].facet(g);
+      EXPECT_NEAR(a.area, b.area, 1e-12 * amean);
+      EXPECT_LT((a.area * a.normal + b.area * b.normal).norm(), 1e-12 * amean);
+      // the normal itself: exact for any facet that is not itself round-off sized
+      if (a.area > 1e-4 * amean) {
+        EXPECT_LT((a.normal + b.normal).norm(), 1e-12);
+        worst_normal = std::max(worst_normal, (a.normal + b.normal).norm());
+      }
+      EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::sqrt(amean));
+      // the face lies on the bisector of the two nuclei
+      const Vec3 xi = T.seeds[i], xj = T.seeds[j - 1];
+      EXPECT_NEAR((a.centroid - xi).norm(), (a.centroid - xj).norm(), 1e-12 * std::sqrt(amean));
+      worst_area = std::max(worst_area, std::abs(a.area - b.area) / amean);
+      worst_avec = std::max(worst_avec, (a.area * a.normal + b.area * b.normal).norm() / amean);
+      checked++;
+    }
+  }
+  std::printf("[ %s ] %d facet sides: max |dA|/A_mean %.2e, max |A1 n1 + A2 n2|/A_mean %.2e, "
+              "max |n1 + n2| %.2e\n",
+              name, checked, worst_area, worst_avec, worst_normal);
+  return checked;
+}
+
 std::string temp_dir()
 {
   static std::string dir;
@@ -141,40 +183,7 @@ TEST(Voronoi, BoxVolumesSum)
 
 TEST(Voronoi, BoxFacetsMatchAcrossGrains)
 {
-  const Tessellation &T = box1000();
-  const double amean = mean_interior_area(T);
-  int checked = 0;
-  double worst_area = 0.0, worst_avec = 0.0, worst_normal = 0.0;
-  for (int i = 0; i < (int) T.cells.size(); i++) {
-    const auto &c = T.cells[i];
-    for (int f = 0; f < (int) c.faces.size(); f++) {
-      const std::int64_t j = c.faces[f].tag;
-      if (j <= 0) continue;
-      ASSERT_NE(j, i + 1);
-      ASSERT_LE(j, (std::int64_t) T.cells.size());
-      const int g = find_face(T.cells[j - 1], i + 1);
-      ASSERT_GE(g, 0) << "face " << i + 1 << "|" << j << " missing on grain " << j;
-      const FacetProperties a = c.facet(f), b = T.cells[j - 1].facet(g);
-      EXPECT_NEAR(a.area, b.area, 1e-12 * amean);
-      EXPECT_LT((a.area * a.normal + b.area * b.normal).norm(), 1e-12 * amean);
-      // the normal itself: exact for any facet that is not itself round-off sized
-      if (a.area > 1e-4 * amean) {
-        EXPECT_LT((a.normal + b.normal).norm(), 1e-12);
-        worst_normal = std::max(worst_normal, (a.normal + b.normal).norm());
-      }
-      EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::sqrt(amean));
-      // the face lies on the bisector of the two nuclei
-      const Vec3 xi = T.seeds[i], xj = T.seeds[j - 1];
-      EXPECT_NEAR((a.centroid - xi).norm(), (a.centroid - xj).norm(), 1e-12 * std::sqrt(amean));
-      worst_area = std::max(worst_area, std::abs(a.area - b.area) / amean);
-      worst_avec = std::max(worst_avec, (a.area * a.normal + b.area * b.normal).norm() / amean);
-      checked++;
-    }
-  }
-  EXPECT_GT(checked, 10000);
-  std::printf("[ box 1000 ] %d facet sides: max |dA|/A_mean %.2e, max |A1 n1 + A2 n2|/A_mean %.2e, "
-              "max |n1 + n2| %.2e\n",
-              checked, worst_area, worst_avec, worst_normal);
+  EXPECT_GT(check_facets_match(box1000(), "box 1000"), 10000);
 }
 
 TEST(Voronoi, BoxCellsClosed)
@@ -427,6 +436,71 @@ TEST(Voronoi, Errors)
   EXPECT_THROW(lattice_seeds(Domain::cylinder(1, 1), 2, 2, 2), std::runtime_error);
 }
 
+TEST(Voronoi, GradeErrors)
+{
+  const Domain d = Domain::box(0.1, 0.1, 0.1);
+  Grading g;
+  g.p = Vec3(0, 0, 0.05);    // the centre of the top face: allowed
+  g.r0 = 0.01;
+  g.ratio = 3.0;
+  EXPECT_NO_THROW(check_grading(d, g));
+  g.p = Vec3(0.05, 0.05, 0.05);    // a corner
+  EXPECT_NO_THROW(check_grading(d, g));
+  auto message = [&](Grading b) {
+    try {
+      check_grading(d, b);
+    } catch (const std::runtime_error &e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Grading b = g;
+  b.r0 = 0.0;
+  EXPECT_NE(message(b).find("R0 must be positive"), std::string::npos);
+  b.r0 = -0.01;
+  EXPECT_NE(message(b).find("R0 must be positive"), std::string::npos);
+  b = g;
+  b.ratio = 0.5;
+  EXPECT_NE(message(b).find("RATIO must be at least 1"), std::string::npos);
+  b.ratio = NAN;
+  EXPECT_NE(message(b).find("RATIO must be at least 1"), std::string::npos);
+  b = g;
+  b.growth = 1.0;
+  EXPECT_NE(message(b).find("GROWTH must be greater than 1"), std::string::npos);
+  b = g;
+  b.p = Vec3(0, 0, 0.0501);    // 0.1 mm above the top face
+  EXPECT_NE(message(b).find("lies outside the specimen"), std::string::npos);
+  // a cylinder: on its side (outside the equal-area prism at a face centre) is
+  // accepted, beyond it not
+  const Domain c = Domain::cylinder(0.05, 0.1);
+  b = g;
+  b.p = Vec3(0.025, 0, 0);
+  EXPECT_NO_THROW(check_grading(c, b));
+  b.p = Vec3(0.0, 0.0251, 0);
+  EXPECT_THROW(check_grading(c, b), std::runtime_error);
+  b.p = Vec3(0.0, 0.0, 0.0501);
+  EXPECT_THROW(check_grading(c, b), std::runtime_error);
+  // a field that rejection sampling cannot fill in reasonable time is refused
+  // at once, not looped on: 10 um grains within 0.1 mm, 10 mm elsewhere (an
+  // acceptance rate ~ 1e-8 in the cube)
+  b = g;
+  b.r0 = 1e-4;
+  b.ratio = 1000.0;
+  b.s0 = 1e-5;
+  try {
+    graded_seeds(d, b, 1000, 1);
+    ADD_FAILURE() << "graded_seeds did not throw";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("limit 2e9"), std::string::npos) << e.what();
+  }
+  b.s0 = 0.0;    // no s0
+  EXPECT_THROW(graded_seeds(d, b, 10, 1), std::runtime_error);
+  b = g;
+  b.p = Vec3(1, 0, 0);
+  b.s0 = 0.003;
+  EXPECT_THROW(graded_seeds(d, b, 10, 1), std::runtime_error);
+}
+
 TEST(Voronoi, DoubleFormatMatchesPrintf)
 {
   // the writer uses std::to_chars(general, 17); it must equal %.17g
@@ -588,4 +662,360 @@ TEST(Voronoi, DataFileParsesBack)
   std::remove(file.c_str());
   std::remove(vtk.c_str());
   rmdir(temp_dir().c_str());
+}
+
+/* ---------------------------------------------------------------------- */
+// graded specimens (--grade)
+
+namespace {
+
+// a 0.1 m cube graded towards the centre of its top face (a point load): s0 =
+// 3 mm within 20 mm, growing by 1.2 per grain up to 3 s0 = 9 mm (from r = 50 mm)
+struct GradedCase {
+  Domain d = Domain::box(0.1, 0.1, 0.1);
+  Grading g;
+  std::vector<Vec3> seeds;
+};
+
+const GradedCase &graded_case()
+{
+  static const GradedCase C = [] {
+    GradedCase c;
+    c.g.p = Vec3(0, 0, 0.05);
+    c.g.r0 = 0.02;
+    c.g.ratio = 3.0;
+    c.g.growth = 1.2;
+    c.g.s0 = 0.003;
+    c.seeds = graded_seeds(c.d, c.g, (int) std::round(graded_count(c.d, c.g)), 11);
+    return c;
+  }();
+  return C;
+}
+
+// the graded case after `lloyd` iterations weighted by 1/s^exponent (0: unweighted)
+const Tessellation &graded(int lloyd, double exponent)
+{
+  static std::map<std::pair<int, double>, Tessellation> cache;
+  auto it = cache.find({lloyd, exponent});
+  if (it != cache.end()) return it->second;
+  const GradedCase &c = graded_case();
+  TessellateOptions o;
+  o.lloyd = lloyd;
+  if (exponent > 0.0) {
+    o.grading = c.g;
+    o.grading.lloyd_exponent = exponent;
+  }
+  return cache[{lloyd, exponent}] = tessellate(c.d, c.seeds, o);
+}
+
+struct Profile {
+  double v_near = 0.0, v_far = 0.0;    // mean grain volume within r0, beyond r_cap + ratio s0
+  int n_near = 0, n_far = 0;
+  double rms_bins = 0.0;    // RMS over distance bins of ln(mean volume / mean s^3)
+  double rms_grain = 0.0;   // RMS over the grains of ln(volume / s(centroid)^3)
+};
+
+Profile profile(const Tessellation &T, const Grading &g)
+{
+  Profile P;
+  const int nb = 8;
+  const double rmax = 0.1;    // the bottom of the cube below the point
+  std::vector<double> bv(nb, 0.0), bs(nb, 0.0);
+  std::vector<int> bn(nb, 0);
+  double e2 = 0.0;
+  for (const auto &c : T.cells) {
+    const MassProperties mp = c.mass_properties();
+    const double r = (mp.centroid - g.p).norm(), s = g.size(mp.centroid);
+    if (r < g.r0) {
+      P.v_near += mp.volume;
+      P.n_near++;
+    } else if (r > g.r_cap() + g.ratio * g.s0) {
+      P.v_far += mp.volume;
+      P.n_far++;
+    }
+    const int b = std::min(nb - 1, (int) (r / rmax * nb));
+    bv[b] += mp.volume;
+    bs[b] += s * s * s;
+    bn[b]++;
+    e2 += std::pow(std::log(mp.volume / (s * s * s)), 2);
+  }
+  P.v_near /= P.n_near;
+  P.v_far /= P.n_far;
+  P.rms_grain = std::sqrt(e2 / T.cells.size());
+  int used = 0;
+  for (int b = 0; b < nb; b++)
+    if (bn[b] >= 20) {
+      P.rms_bins += std::pow(std::log(bv[b] / bs[b]), 2);
+      used++;
+    }
+  P.rms_bins = std::sqrt(P.rms_bins / used);
+  return P;
+}
+
+}    // namespace
+
+TEST(Voronoi, GradingSizeLaw)
+{
+  Grading g;
+  g.p = Vec3(0.01, 0.0, 0.05);
+  g.r0 = 0.02;
+  g.ratio = 4.0;
+  g.growth = 1.25;
+  g.s0 = 0.002;
+  EXPECT_TRUE(g.active());
+  EXPECT_FALSE(Grading().active());
+  // r_cap: s0 + 0.25 (r - r0) = 4 s0 at r - r0 = 3 s0 / 0.25 = 12 s0 = 24 mm
+  EXPECT_NEAR(g.r_cap(), 0.044, 1e-15);
+  const Vec3 e = Vec3(1, 2, -2) / 3.0;
+  for (double r : {0.0, 0.01, 0.02, 0.03, 0.044, 0.05, 0.2}) {
+    const Vec3 x = g.p + r * e;
+    const double want = r <= 0.02 ? 0.002 : std::min(0.008, 0.002 + 0.25 * (r - 0.02));
+    EXPECT_NEAR(g.size(x), want, 1e-15) << r;
+    EXPECT_NEAR(g.lloyd_weight(x), std::pow(0.002 / want, 5), 1e-13) << r;
+  }
+  // a geometric progression of sizes: grain k (size s0 g^k) starts at s0 (g^k - 1)/(g - 1)
+  double r = g.r0, s = g.s0;
+  for (int k = 0; k < 6; k++) {
+    EXPECT_NEAR(g.size(g.p + r * e), std::min(s, 4 * g.s0), 1e-15) << k;
+    r += s;
+    s *= g.growth;
+  }
+}
+
+TEST(Voronoi, GradedCountIntegral)
+{
+  // (1) the point at the centre of a 0.2 m cube, r_cap = 44 mm inside it: the
+  // count is a radial integral plus the coarse rest, here by Simpson's rule
+  // (independent of the closed form and of the direction lattice)
+  Grading g;
+  g.p = Vec3(0, 0, 0);
+  g.r0 = 0.02;
+  g.ratio = 4.0;
+  g.growth = 1.25;
+  g.s0 = 0.002;
+  const Domain big = Domain::box(0.2, 0.2, 0.2);
+  const double rc = g.r_cap(), sm = g.ratio * g.s0;
+  double I = 0.0;
+  const int m = 20000;
+  for (int k = 0; k <= m; k++) {
+    const double r = rc * k / m, s = g.size(Vec3(r, 0, 0));
+    I += (k == 0 || k == m ? 1 : (k % 2 ? 4 : 2)) * 4 * M_PI * r * r / (s * s * s);
+  }
+  I *= rc / m / 3.0;
+  const double want = I + (0.008 - 4.0 / 3.0 * M_PI * rc * rc * rc) / (sm * sm * sm);
+  const double got = graded_count(big, g);
+  std::printf("[ graded count ] centred: %.6f, Simpson %.6f (rel. %.2e)\n", got, want, got / want - 1);
+  EXPECT_NEAR(got, want, 2e-4 * want);
+
+  // (2) the point at the centre of the top face of a 0.1 m cube: a midpoint
+  // rule on a 240^3 grid
+  const Domain cube = Domain::box(0.1, 0.1, 0.1);
+  g.p = Vec3(0, 0, 0.05);
+  const int n = 240;
+  const double h = 0.1 / n;
+  double S = 0.0;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      for (int k = 0; k < n; k++) {
+        const double s = g.size(Vec3(-0.05 + (i + 0.5) * h, -0.05 + (j + 0.5) * h, -0.05 + (k + 0.5) * h));
+        S += 1.0 / (s * s * s);
+      }
+  S *= h * h * h;
+  const double got2 = graded_count(cube, g);
+  std::printf("[ graded count ] top face: %.6f, grid %.6f (rel. %.2e)\n", got2, S, got2 / S - 1);
+  EXPECT_NEAR(got2, S, 1e-3 * S);
+
+  // (3) uniform limits: RATIO 1, or R0 beyond the specimen: V / s0^3 (the rule
+  // is normalised to the exact volume)
+  Grading u = g;
+  u.ratio = 1.0;
+  EXPECT_NEAR(graded_count(cube, u), 1e-3 / 8e-9, 1e-11 * 1e-3 / 8e-9);
+  u = g;
+  u.r0 = 0.2;
+  EXPECT_NEAR(graded_count(cube, u), 1e-3 / 8e-9, 1e-11 * 1e-3 / 8e-9);
+  // a cylinder with the point on its side (just outside the equal-area prism)
+  const Domain cyl = Domain::cylinder(0.05, 0.025, 64);
+  u.p = Vec3(0.025, 0, 0);
+  u.r0 = 0.01;
+  EXPECT_NO_THROW(check_grading(cyl, u));
+  u.ratio = 1.0;
+  EXPECT_NEAR(graded_count(cyl, u), cyl.polyhedron_volume() / 8e-9, 1e-11 * cyl.polyhedron_volume() / 8e-9);
+
+  // (4) graded_s0 inverts graded_count
+  for (double N : {500.0, 3000.0, 1e5}) {
+    Grading q = g;
+    q.s0 = graded_s0(cube, g, N);
+    EXPECT_NEAR(graded_count(cube, q), N, 1e-9 * N);
+    EXPECT_GT(q.s0, std::cbrt(1e-3 / N) / g.ratio);
+    EXPECT_LT(q.s0, std::cbrt(1e-3 / N));
+  }
+}
+
+TEST(Voronoi, GradedSeedsDensity)
+{
+  // the seeds follow 1/s^3: their counts in the fine half-ball, the
+  // transition and the coarse rest are the integrals of 1/s^3 there, to 4
+  // Poisson standard deviations (a binomial split of n: sd <= sqrt(n_zone))
+  const GradedCase &c = graded_case();
+  const int n = c.seeds.size();
+  EXPECT_EQ(n, (int) std::round(graded_count(c.d, c.g)));
+  // expected: fine zone = half ball (R0 = 20 mm < 50 mm to the other faces)
+  const double want_near = 2.0 / 3.0 * M_PI * std::pow(c.g.r0 / c.g.s0, 3);
+  int near = 0, far = 0;
+  for (const Vec3 &x : c.seeds) {
+    EXPECT_TRUE(c.d.inside(x));
+    const double r = (x - c.g.p).norm();
+    if (r < c.g.r0) near++;
+    if (r > c.g.r_cap()) far++;
+  }
+  // coarse rest: the cube minus the ball of r_cap (50 mm: it reaches the
+  // side faces only at single points) = 1e-3 - 2/3 pi r_cap^3, at 1/(3 s0)^3
+  const double rc = c.g.r_cap(), sm = c.g.ratio * c.g.s0;
+  const double want_far = (1e-3 - 2.0 / 3.0 * M_PI * rc * rc * rc) / (sm * sm * sm);
+  std::printf("[ graded seeds ] %d seeds: %d within R0 (expected %.1f), %d beyond r_cap (expected "
+              "%.1f)\n",
+              n, near, want_near, far, want_far);
+  EXPECT_NEAR(near, want_near, 4 * std::sqrt(want_near));
+  EXPECT_NEAR(far, want_far, 4 * std::sqrt(want_far));
+  // reproducible, and a different stream from random_seeds
+  EXPECT_EQ(graded_seeds(c.d, c.g, 100, 11)[57], c.seeds[57]);
+  EXPECT_NE(random_seeds(c.d, 100, 11)[57], c.seeds[57]);
+}
+
+TEST(Voronoi, GradedTessellation)
+{
+  // the weighted-Lloyd tessellation (10 iterations, as the tool's default)
+  const GradedCase &c = graded_case();
+  const Tessellation &T = graded(10, 5.0);
+  double V = 0.0;
+  for (const auto &cell : T.cells) {
+    const double v = cell.mass_properties().volume;
+    EXPECT_GT(v, 0.0);
+    V += v;
+  }
+  EXPECT_NEAR(V, 1e-3, 1e-10 * 1e-3);
+  EXPECT_GT(check_facets_match(T, "graded"), 20000);
+  for (const auto &cell : T.cells)
+    for (const auto &f : cell.faces) EXPECT_TRUE(f.tag > 0 || (f.tag >= -6 && f.tag <= -1));
+
+  // s is the cube root of the mean grain volume (N = integral of 1/s^3).  A
+  // Voronoi cell is on average the volume per seed 1/rho; the tolerance, a
+  // factor 1.5 in volume (1.14 in size), covers the grains of the fine zone
+  // that reach into the transition (the zone is ~4 grains across) and the
+  // statistical scatter of the ~170 grains counted there
+  const Profile P = profile(T, c.g);
+  const double v0 = std::pow(c.g.s0, 3), vm = std::pow(c.g.ratio * c.g.s0, 3);
+  std::printf("[ graded ] %zu grains: near %d grains, mean volume %.4g = %.3f s0^3; far %d grains, "
+              "%.4g = %.3f (ratio s0)^3; far/near %.2f (target %.0f)\n",
+              T.cells.size(), P.n_near, P.v_near, P.v_near / v0, P.n_far, P.v_far, P.v_far / vm,
+              P.v_far / P.v_near, vm / v0);
+  EXPECT_GT(P.n_near, 100);
+  EXPECT_GT(P.n_far, 100);
+  EXPECT_GT(P.v_near, v0 / 1.5);
+  EXPECT_LT(P.v_near, v0 * 1.5);
+  EXPECT_GT(P.v_far, vm / 1.5);
+  EXPECT_LT(P.v_far, vm * 1.5);
+  EXPECT_GT(P.v_far / P.v_near, vm / v0 / 1.5);
+  EXPECT_LT(P.v_far / P.v_near, vm / v0 * 1.5);
+}
+
+TEST(Voronoi, GradedLloydKeepsProfile)
+{
+  // the same seeds, before Lloyd, after 10 iterations weighted by 1/s^5 (the
+  // default), by 1/s^3 and unweighted.  The volume-vs-distance profile (mean
+  // volume over mean s^3 in 8 distance bins of 12.5 mm) must get closer to
+  // the target with 1/s^5 while the grains get regular; 1/s^3 and the plain
+  // centroids flatten it (they converge to sizes ~ s^(3/5) and uniform; at
+  // 40 iterations the far/near ratios are 25.4 for 1/s^5, 18.6 for 1/s^3)
+  const GradedCase &c = graded_case();
+  const double target = std::pow(c.g.ratio, 3);
+  std::map<double, Profile> P;
+  const Profile P0 = profile(graded(0, 0.0), c.g);
+  for (double e : {5.0, 3.0, 0.0}) P[e] = profile(graded(10, e), c.g);
+  for (auto k : {std::make_pair(0, P0), std::make_pair(5, P[5.0]), std::make_pair(3, P[3.0]),
+                 std::make_pair(-1, P[0.0])})
+    std::printf("[ graded %s%d ] far/near %.2f (target %.0f), near %.3f s0^3, RMS ln(V/s^3): bins "
+                "%.3f, grains %.3f\n",
+                k.first == 0 ? "no Lloyd " : (k.first < 0 ? "Lloyd unweighted " : "Lloyd weight 1/s^"),
+                k.first < 0 ? 10 : k.first, k.second.v_far / k.second.v_near, target,
+                k.second.v_near / std::pow(c.g.s0, 3), k.second.rms_bins, k.second.rms_grain);
+  EXPECT_LT(P[5.0].rms_bins, P0.rms_bins);
+  EXPECT_LT(P[5.0].rms_grain, 0.5 * P0.rms_grain);    // Poisson scatter (CV ~0.45) removed
+  EXPECT_LT(P[5.0].rms_bins, P[3.0].rms_bins);
+  EXPECT_LT(P[3.0].rms_bins, P[0.0].rms_bins);
+  EXPECT_GT(P[5.0].v_far / P[5.0].v_near, 0.9 * P0.v_far / P0.v_near);
+  EXPECT_GT(P[5.0].v_far / P[5.0].v_near, P[3.0].v_far / P[3.0].v_near);
+  EXPECT_GT(P[3.0].v_far / P[3.0].v_near, P[0.0].v_far / P[0.0].v_near);
+}
+
+TEST(Voronoi, WeightedCentroid)
+{
+  Grading g;
+  g.p = Vec3(0, 0, 0.05);
+  g.r0 = 0.01;
+  g.ratio = 5.0;
+  g.growth = 1.3;
+  g.s0 = 0.002;
+  // a cube of edge 4 mm in the transition: its weighted centroid against a
+  // 100^3 midpoint rule (error ~ h^2 |grad^2 w| / w ~ 1e-5 of the edge)
+  const double a = 0.004;
+  const Vec3 lo(0.003, 0.002, 0.03);
+  const ConvexPolyhedron cube = ConvexPolyhedron::box(lo, lo + Vec3(a, a, a));
+  double M = 0.0;
+  const Vec3 c = weighted_centroid(cube, g, &M);
+  const int n = 100;
+  const double h = a / n;
+  double Mb = 0.0;
+  Vec3 Sb = Vec3::Zero();
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      for (int k = 0; k < n; k++) {
+        const Vec3 x = lo + h * Vec3(i + 0.5, j + 0.5, k + 0.5);
+        const double w = g.lloyd_weight(x);
+        Mb += w;
+        Sb += w * x;
+      }
+  const Vec3 cb = Sb / Mb;
+  Mb *= h * h * h;
+  const Vec3 c0 = cube.mass_properties().centroid;
+  std::printf("[ weighted centroid ] shift %.4e m (edge %.0e), error %.3e of the edge, mass rel. %.2e\n",
+              (cb - c0).norm(), a, (c - cb).norm() / a, M / Mb - 1);
+  EXPECT_GT((cb - c0).norm(), 0.05 * a);    // a real shift, towards the point
+  EXPECT_LT((cb - g.p).norm(), (c0 - g.p).norm());
+  // 12 tetrahedra of a 4-point rule on a weight that varies by a factor 3.3
+  // over the cube: 4e-4 of the edge, 0.4 % of the shift (a Voronoi cell has
+  // ~50 tetrahedra)
+  EXPECT_LT((c - cb).norm(), 1e-3 * a);
+  EXPECT_LT((c - cb).norm(), 0.01 * (cb - c0).norm());
+  EXPECT_NEAR(M, Mb, 1e-3 * Mb);
+  // a uniform weight (RATIO 1, or the cube inside R0): the plain centroid and volume
+  Grading u = g;
+  u.ratio = 1.0;
+  EXPECT_LT((weighted_centroid(cube, u, &M) - c0).norm(), 1e-15);
+  EXPECT_NEAR(M, a * a * a, 1e-15 * a * a * a);
+  u = g;
+  u.r0 = 0.1;
+  EXPECT_LT((weighted_centroid(cube, u) - c0).norm(), 1e-15);
+  // a regular tetrahedron with a weight linear in x (the point far away along
+  // -x, in the transition: 1/s^-1 = s = s0 + k (r - r0), and r = x + D exactly
+  // on the axis): the rule is exact for its mass against the analytic value
+  // V s(centroid) for the cell's vertex loop
+  Grading lin;
+  lin.p = Vec3(0, 0, 0);
+  lin.r0 = 0.001;
+  lin.ratio = 1e9;
+  lin.growth = 2.0;
+  lin.s0 = 0.001;
+  lin.lloyd_exponent = -1.0;    // weight s/s0: linear in r
+  ConvexPolyhedron slab = ConvexPolyhedron::box(Vec3(0.01, -1e-7, -1e-7), Vec3(0.02, 1e-7, 1e-7));
+  // a thin bar on the x axis: r = x to 1e-12 relative; mass = integral of
+  // (s0 + (x - r0))/s0 over the bar = A [L (s0 - r0) + (x2^2 - x1^2)/2] / s0
+  const double A = 4e-14, L = 0.01;
+  const double Mw = A * (L * (0.001 - 0.001) + (0.02 * 0.02 - 0.01 * 0.01) / 2) / 0.001;
+  const Vec3 cw = weighted_centroid(slab, lin, &M);
+  // centroid: integral x w / integral w = (x2^3 - x1^3)/3 / ((x2^2 - x1^2)/2)
+  const double xw = (8e-6 - 1e-6) / 3.0 / ((4e-4 - 1e-4) / 2.0);
+  EXPECT_NEAR(M, Mw, 1e-9 * Mw);
+  EXPECT_NEAR(cw[0], xw, 1e-11);
+  EXPECT_GT(cw[0], 0.015 + 1e-4);    // heavier towards +x (larger s), as it should
 }

@@ -4,11 +4,13 @@ solution (CalculiX), after the paper's section 3.1.
 
 Problem (SI units): cube of side L = 0.1 m centred at the origin; bottom face z = -L/2
 clamped (FEM: its nodes fixed; GBM: the grains touching it held fixed); a vertical point
-load P = 1 kN downward at the centre of the top face; all other faces free.  The GBM applies
-P to the grain under that point (a rigid body); the FEM by default makes its nodes inside
-that grain's polyhedron one rigid body (CalculiX *RIGID BODY) and applies P at the grain's
-centroid, so that both solve the same problem (--fem-load patch: uniform pressure on the
-grain's top face; --fem-load point: one node).  Material: E1 = 30, E2 = 70, G12 = 20 GPa, nu12 = 0.2,
+load P = 1 kN downward at the centre of the top face, on the axis; all other faces free.
+The GBM applies P at that point of the grain that holds it (fix point/load: the force and
+its torque about the grain's centroid); the FEM applies it to the node at the centre of
+the top face (--fem-load point, the default).  The earlier, eccentric variant (--load
+centroid) applies P at the loaded grain's centroid, up to half a grain off the axis; the
+FEM then makes its nodes inside that grain one rigid body loaded at the centroid
+(--fem-load rigid) or spreads P over the grain's top face (--fem-load patch).  Material: E1 = 30, E2 = 70, G12 = 20 GPa, nu12 = 0.2,
 nu23 = 0.3 (index 1 = normal of the isotropy plane), E_RBSN = E1.  The isotropy plane makes
 the angle theta with the vertical: normal a = (cos theta, 0, sin theta), so theta = 0 is a
 vertical plane and theta = 90 a horizontal one; the vertical mid-plane y = 0 contains the
@@ -39,6 +41,10 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
 L = 0.1
 P = 1.0e3
 MAT = dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.2, nu23=0.3)
+# graded specimens of the study: (grains, ldem-voronoi --grade arguments)
+# fine grains within 15 mm of the load, growing by 1.2 per grain outwards to 3x that size
+GRADE = ("0", "0", str(L / 2), "0.015", "3", "1.2")
+GRADED = [(1500, GRADE), (3000, GRADE)]
 
 
 def env_for(build):
@@ -48,18 +54,21 @@ def env_for(build):
 
 # ----------------------------------------------------------------------------- GBM
 
-def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=()):
+def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point", grade=None):
     from ldemtest import Grains
     env = env_for(build)
     os.makedirs(work, exist_ok=True)
     data = os.path.join(work, "pl.data")
     t0 = time.time()
-    subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
-                    str(grains), "--seed", str(seed), "--quiet", "-o", data], check=True, env=env)
+    gen = [f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains", str(grains),
+           "--seed", str(seed), "--quiet", "-o", data]
+    if grade:
+        gen += ["--grade"] + [str(v) for v in grade]
+    subprocess.run(gen, check=True, env=env)
     g = Grains(data)
     bottom = [int(g.ids[k]) for k in range(len(g.ids)) if any(t == -5 for t, _, _ in g.faces[k])]
     # the grain whose top face contains the top centre
-    load = None
+    gload = None
     for k in range(len(g.ids)):
         for fi, (t, _, vs) in enumerate(g.faces[k]):
             if t != -6:
@@ -72,19 +81,28 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=()):
                     ok = False
                     break
             if ok:
-                load = int(g.ids[k])
-    assert load is not None
-    kload = g.index[load]
+                gload = int(g.ids[k])
+    assert gload is not None
+    kload = g.index[gload]
     patch = [np.array([g.verts[kload][v][:2] for v in vs]) for t, _, vs in g.faces[kload] if t == -6][0]
     with open(os.path.join(work, "groups.in"), "w") as f:
         for i in range(0, len(bottom), 500):
             f.write("group bottom id " + " ".join(map(str, bottom[i:i + 500])) + "\n")
-        f.write(f"group loaded id {load}\n")
-    size = (L ** 3 / grains) ** (1 / 3)
-    nsteps = int(15 * L / size) * 40
+        f.write(f"group loaded id {gload}\n")
+    size = (L ** 3 / grains) ** (1 / 3)         # mean grain size
+    # the ghost cutoff follows the largest grains (graded specimens)
+    cut = size if not grade else float(np.cbrt(g.volume.max()))
+    # the relaxation takes a number of wave transits of the cube; its steps follow the
+    # time step, set by the grains at the load on a graded specimen
+    near = size
+    if grade:
+        r0 = np.linalg.norm(g.x - np.array([0.0, 0.0, L / 2]), axis=1)
+        near = float(np.median(np.cbrt(g.volume[np.argsort(r0)[:20]])))
+    nsteps = int(15 * L / near) * 40
     cmd = [f"{build}/lmp", "-in", os.path.join(EXAMPLE, "in.point_load"), "-log", "log.lammps",
            "-var", "data", "pl.data", "-var", "groups", "groups.in", "-var", "theta", str(theta),
-           "-var", "size", str(size), "-var", "nsteps", str(nsteps), "-var", "P", str(P)]
+           "-var", "size", str(cut), "-var", "nsteps", str(nsteps),
+           "-var", "P", str(P), "-var", "L", str(L), "-var", "load", load]
     for k, v in MAT.items():
         cmd += ["-var", k, str(v)]
     for k, v in extra:
@@ -271,21 +289,35 @@ def sigma3(s):
 # ----------------------------------------------------------------------------- compare
 
 def compare(gbm, fem, theta, png=None):
+    """Relative L2 errors of the GBM's sigma_3 against the FEM's at the grain centroids
+    near the vertical mid-plane: outside 2 grain sizes of the load and 1 of the faces
+    ("err"), and over the same points beyond fixed radii of 10 and 20 mm.  On a graded
+    specimen the sizes are each grain's own (the cube root of its volume) and the
+    exclusion radius is twice the size of the grains at the load."""
     rows, d = gbm["rows"], gbm["size"]
     x, y, z = rows[:, 1], rows[:, 2], rows[:, 3]
     s3_gbm = rows[:, 10]
-    mid = np.abs(y) < 0.5 * d
+    g = gbm["grains"]
+    if gbm.get("grade"):
+        dg = np.array([np.cbrt(g.volume[g.index[int(i)]]) for i in rows[:, 0]])
+        r0 = np.sqrt(x ** 2 + y ** 2 + (z - L / 2) ** 2)
+        d_load = float(np.median(dg[np.argsort(r0)[:20]]))
+    else:
+        dg = np.full(len(rows), d)
+        d_load = d
+    mid = np.abs(y) < 0.5 * dg
     r_load = np.sqrt(x ** 2 + y ** 2 + (z - L / 2) ** 2)
-    inner = (r_load > 2 * d) & (np.abs(x) < L / 2 - d) & (z > -L / 2 + d) & (z < L / 2 - d)
+    inner = (r_load > 2 * d_load) & (np.abs(x) < L / 2 - dg) & (z > -L / 2 + dg) & (z < L / 2 - dg)
     sel = mid & inner
     pts = np.column_stack([x[sel], y[sel], z[sel]])
     s3_fem = sigma3(fem_at(fem, pts))
-    err = np.sqrt(np.sum((s3_gbm[sel] - s3_fem) ** 2) / np.sum(s3_fem ** 2))
-    # like with like: the FEM stress averaged over each grain, as the GBM's is
-    s3_avg = sigma3(fem_grain_average(fem, gbm["grains"], rows[sel, 0]))
-    err_avg = np.sqrt(np.sum((s3_gbm[sel] - s3_avg) ** 2) / np.sum(s3_avg ** 2))
-    far = r_load[sel] > 0.2 * L    # a fixed physical zone: beyond 20 mm of the load
-    err_far = np.sqrt(np.sum((s3_gbm[sel][far] - s3_fem[far]) ** 2) / np.sum(s3_fem[far] ** 2))
+
+    def l2(mask):
+        return float(np.sqrt(np.sum((s3_gbm[sel][mask] - s3_fem[mask]) ** 2) /
+                             np.sum(s3_fem[mask] ** 2)))
+    err = l2(np.ones(len(s3_fem), bool))
+    err10 = l2(r_load[sel] > 0.010)
+    err_far = l2(r_load[sel] > 0.020)
     if png:
         import matplotlib
         matplotlib.use("Agg")
@@ -316,93 +348,182 @@ def compare(gbm, fem, theta, png=None):
                      f"{len(rows)} grains")
         fig.savefig(png, dpi=110)
         plt.close(fig)
-    return err, err_far, int(sel.sum()), err_avg
+    return dict(err=err, err_beyond_10mm=err10, err_beyond_20mm=err_far, points=int(sel.sum()),
+                exclusion=2 * d_load)
 
 
 def plot_error_vs_time(results, png):
-    """The user's "error against run time": relative L2 error of sigma_3 against the GBM
-    wall time, one line per orientation (resolutions along each line)."""
+    """The user's "error against run time": the relative L2 error of sigma_3 beyond 10 mm
+    of the load (left) and outside 2 grain sizes (right) against the GBM wall time;
+    uniform and graded specimens, one colour per orientation, seed 1 joined by lines,
+    other seeds as dots."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    for t in sorted({r["theta"] for r in results}):
-        rs = sorted((r for r in results if r["theta"] == t), key=lambda r: r["grains"])
-        ax.plot([r["gbm_time"] for r in rs], [100 * r["err"] for r in rs], "o-",
-                label=f"theta = {t:g}")
-        for r in rs:
-            ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r["err"]), fontsize=7,
-                        xytext=(3, 3), textcoords="offset points")
-    ax.axhline(5, color="0.5", ls="--", lw=0.8)
-    ax.axhline(10, color="0.5", ls=":", lw=0.8)
-    ax.set_xscale("log")
-    ax.set_xlabel("GBM wall time, 2 MPI ranks (s)")
-    ax.set_ylabel("relative L2 error of sigma_3 (%)")
-    ax.set_title("Point load: GBM against CalculiX (labels: grains)")
-    ax.legend()
+    fig, axs = plt.subplots(1, 2, figsize=(11.5, 4.4))
+    colours = {0: "C0", 30: "C3", 60: "C1", 90: "C2"}
+    for ax, key, title in ((axs[0], "err_beyond_10mm", "beyond 10 mm of the load"),
+                           (axs[1], "err", "outside 2 grain sizes of the load")):
+        for t in sorted({r["theta"] for r in results}):
+            for graded, style in ((False, "o-"), (True, "s--")):
+                rs = sorted((r for r in results if r["theta"] == t and bool(r.get("graded")) == graded
+                             and r["seed"] == 1 and r.get("load", "point") == "point"),
+                            key=lambda r: r["grains"])
+                if not rs:
+                    continue
+                ax.plot([r["gbm_time"] for r in rs], [100 * r[key] for r in rs], style,
+                        color=colours.get(int(t), "k"),
+                        label=f"theta = {t:g}, " + ("graded" if graded else "uniform"))
+                for r in rs:
+                    ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r[key]), fontsize=7,
+                                xytext=(3, 3), textcoords="offset points")
+            extra = [r for r in results if r["theta"] == t and r["seed"] != 1]
+            ax.plot([r["gbm_time"] for r in extra], [100 * r[key] for r in extra], ".",
+                    color=colours.get(int(t), "k"))
+        ax.axhline(5, color="0.5", ls="--", lw=0.8)
+        ax.axhline(10, color="0.5", ls=":", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("GBM wall time, 2 MPI ranks (s)")
+        ax.set_ylabel("relative L2 error of sigma_3 (%)")
+        ax.set_title(title)
+    axs[0].legend(fontsize=7)
+    fig.suptitle("Point load on the axis: GBM against CalculiX loaded at the centre node "
+                 "(labels: grains; dots: seeds 2, 3)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
 
 
+def fem_cached(out, theta, n, patch=None, rigid=None):
+    """The FEM loaded at the centre node depends only on theta and the mesh: solved once."""
+    work = os.path.join(out, f"fem_t{int(theta)}_n{n}")
+    cache = os.path.join(work, "fem.npz")
+    if patch is None and rigid is None and os.path.exists(cache):
+        z = np.load(cache)
+        return dict(xs=z["xs"], zs=z["zs"], grid=z["grid"], fem_time=float(z["fem_time"]),
+                    nodes=int(z["nodes"]))
+    fem = run_fem(work, theta, n, patch, rigid)
+    if patch is None and rigid is None:
+        np.savez(cache, **fem)
+    return fem
+
+
+def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grade=None,
+             extra=(), png=True):
+    tag = f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") + ("" if load == "point" else "_" + load)
+    gbm = run_gbm(build, os.path.join(out, "gbm_" + tag), n, t, seed=seed, extra=extra,
+                  load=load, grade=grade)
+    gbm["grade"] = grade
+    if fem_load == "point":
+        fem = fem_cached(out, t, fem_n)
+    else:
+        fem = run_fem(os.path.join(out, "fem_" + tag), t, fem_n,
+                      gbm["patch"] if fem_load == "patch" else None,
+                      gbm["rigid"] if fem_load == "rigid" else None)
+    r = compare(gbm, fem, t, os.path.join(out, f"pointload_{tag}.png") if png else None)
+    r.update(theta=t, grains=n, seed=seed, graded=grade, load=load, fem_load=fem_load,
+             fem_n=fem_n, gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"],
+             converged=gbm["converged"], vars=list(extra))
+    print(json.dumps(r), flush=True)
+    return r
+
+
+def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
+    """The FEM's own mesh convergence: sigma_3 of each mesh at the points of the 1e4-grain
+    comparison (theta, seed) against the finest mesh, over the whole compared zone and
+    beyond 10 and 20 mm."""
+    dump = os.path.join(out, f"gbm_t{int(theta)}_n10000_s{seed}", "gbm.dump")
+    if not os.path.exists(dump):
+        run_gbm(build, os.path.dirname(dump), 10000, theta, seed=seed)
+    rows, d = np.loadtxt(dump, skiprows=9), (L ** 3 / 10000) ** (1 / 3)
+    x, y, z = rows[:, 1], rows[:, 2], rows[:, 3]
+    r = np.sqrt(x ** 2 + y ** 2 + (z - L / 2) ** 2)
+    sel = (np.abs(y) < 0.5 * d) & (r > 2 * d) & (np.abs(x) < L / 2 - d) & (z > -L / 2 + d) & \
+        (z < L / 2 - d)
+    pts = np.column_stack([x[sel], y[sel], z[sel]])
+    s3 = {n: sigma3(fem_at(fem_cached(out, theta, n), pts)) for n in meshes}
+    ref = s3[meshes[-1]]
+    res = []
+    for n in meshes[:-1]:
+        e = {}
+        for name, m in (("err", r[sel] > 0), ("err_beyond_10mm", r[sel] > 0.010),
+                        ("err_beyond_20mm", r[sel] > 0.020)):
+            e[name] = float(np.sqrt(np.sum((s3[n][m] - ref[m]) ** 2) / np.sum(ref[m] ** 2)))
+        e.update(theta=theta, mesh=n, against=meshes[-1],
+                 fem_time=fem_cached(out, theta, n)["fem_time"])
+        print(json.dumps(e), flush=True)
+        res.append(e)
+    return res
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["one", "all", "plot"],
-                    help="one case, the full study, or only the error-against-time plot of "
-                         "OUT/results.json")
+    ap.add_argument("mode", choices=["one", "all", "fem-convergence", "plot"],
+                    help="one case, the full study, the FEM's own mesh convergence, or only "
+                         "the error-against-time plot of OUT/results.json")
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="pointload_out")
     ap.add_argument("--grains", type=int, default=10000)
     ap.add_argument("--theta", type=float, default=0.0)
-    ap.add_argument("--fem-n", type=int, default=30)
+    ap.add_argument("--fem-n", type=int, default=40)
     ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
-    ap.add_argument("--fem-load", choices=["rigid", "patch", "point"], default="rigid",
-                    help="how the FEM takes the load: through the loaded grain as a rigid body "
-                         "(default, as the GBM does), as uniform pressure on its top face, or "
-                         "on one node")
+    ap.add_argument("--load", choices=["point", "centroid"], default="point",
+                    help="GBM: the force at the top-centre point (default) or at the centroid "
+                         "of the grain that holds it (the eccentric variant)")
+    ap.add_argument("--fem-load", choices=["point", "rigid", "patch"], default=None,
+                    help="FEM: the centre node (default with --load point), the loaded grain "
+                         "as a rigid body loaded at its centroid (default with --load "
+                         "centroid), or uniform pressure on that grain's top face")
+    ap.add_argument("--grade", nargs="+", default=None,
+                    help="graded specimen: the ldem-voronoi --grade arguments")
+    ap.add_argument("--quick", action="store_true", help="all: only seed 1, no 2e4 grains")
     ap.add_argument("--figures", default=None,
                     help="copy the PNGs and results.json here (e.g. doc/figures)")
     args = ap.parse_args()
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
-    if args.mode == "plot":
-        with open(os.path.join(out, "results.json")) as f:
-            results = json.load(f)
-        png = os.path.join(args.figures or out, "pointload_error_vs_time.png")
-        plot_error_vs_time(results, png)
-        print(png)
-        return
-    cases = [(args.grains, args.theta)] if args.mode == "one" else \
-        [(n, t) for t in (0, 60, 90) for n in (2500, 5000, 10000)]
+    fem_load = args.fem_load or ("point" if args.load == "point" else "rigid")
+    resfile = os.path.join(out, "results.json")
     results = []
-    for n, t in cases:
-        gbm = run_gbm(build, os.path.join(out, f"gbm_t{int(t)}_n{n}"), n, t, seed=args.seed,
-                      extra=args.var)
-        fem = run_fem(os.path.join(out, f"fem_t{int(t)}_n{n}"), t, args.fem_n,
-                      gbm["patch"] if args.fem_load == "patch" else None,
-                      gbm["rigid"] if args.fem_load == "rigid" else None)
-        png = os.path.join(out, f"pointload_theta{int(t)}_n{n}.png")
-        err, err_far, npts, err_avg = compare(gbm, fem, t, png)
-        r = dict(theta=t, grains=n, seed=args.seed, vars=args.var, err=err, err_grain_average=err_avg, err_beyond_20mm=err_far, points=npts,
-                 gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"], fem_load=args.fem_load,
-                 converged=gbm["converged"])
-        print(json.dumps(r), flush=True)
-        results.append(r)
-    with open(os.path.join(out, "results.json"), "w") as f:
-        json.dump(results, f, indent=1)
+    if args.mode == "plot":
+        with open(resfile) as f:
+            results = json.load(f)
+    elif args.mode == "one":
+        results = [one_case(build, out, args.grains, args.theta, args.seed, args.fem_n,
+                            args.load, fem_load, args.grade, args.var)]
+    elif args.mode == "fem-convergence":
+        results = fem_convergence(build, out, args.theta, args.seed)
+        with open(os.path.join(out, "fem_convergence.json"), "w") as f:
+            json.dump(results, f, indent=1)
+        return
+    else:
+        # theta = 60: every uniform resolution and the graded specimens; theta = 0 and 90:
+        # 1e4 uniform grains and the graded specimens; 3 seeds at 1e4 uniform grains
+        sizes = (2500, 5000, 10000) if args.quick else (2500, 5000, 10000, 20000)
+        for t in (60, 0, 90):
+            for n in (sizes if t == 60 else (10000,)):
+                results.append(one_case(build, out, n, t, 1, args.fem_n, png=(n == 10000)))
+            for n, grade in GRADED:
+                results.append(one_case(build, out, n, t, 1, args.fem_n, grade=grade,
+                                        png=(n == GRADED[-1][0])))
+        if not args.quick:
+            for t in (60, 0, 90):
+                for seed in (2, 3):
+                    results.append(one_case(build, out, 10000, t, seed, args.fem_n, png=False))
+        with open(resfile, "w") as f:
+            json.dump(results, f, indent=1)
     if len(results) > 1:
         plot_error_vs_time(results, os.path.join(out, "pointload_error_vs_time.png"))
     if args.figures:
         os.makedirs(args.figures, exist_ok=True)
-        shutil.copy(os.path.join(out, "results.json"), os.path.join(args.figures, "pointload_results.json"))
-        for n, t in cases:
-            if n == max(c[0] for c in cases):    # the contour maps of the finest resolution
-                shutil.copy(os.path.join(out, f"pointload_theta{int(t)}_n{n}.png"), args.figures)
-        if len(results) > 1:
-            shutil.copy(os.path.join(out, "pointload_error_vs_time.png"), args.figures)
+        if args.mode != "plot":
+            shutil.copy(resfile, os.path.join(args.figures, "pointload_results.json"))
+        for fn in os.listdir(out):
+            if fn.endswith(".png") and ("_n10000_s1." in fn or "graded" in fn or "vs_time" in fn):
+                shutil.copy(os.path.join(out, fn), args.figures)
 
 
 if __name__ == "__main__":

@@ -55,6 +55,59 @@ struct Domain {
 };
 
 std::vector<Vec3> random_seeds(const Domain &dom, int n, std::uint64_t seed);
+
+/* A graded grain-size field (--grade): fine grains of size s0 within r0 of
+   the point p, growing outwards by the factor `growth` from one grain to the
+   next along a ray, up to ratio * s0.  A geometric progression of sizes
+   s0, s0 g, s0 g^2, ... laid end to end puts the grain of size s0 g^k at the
+   distance s0 (g^k - 1)/(g - 1) from the fine zone, i.e. its size is
+   s0 + (g - 1) x that distance; hence the closed form
+
+       s(x) = min(ratio s0, s0 + (growth - 1) max(0, |x - p| - r0)).
+
+   The seed density is 1/s(x)^3 (N = the integral of 1/s^3 over the specimen,
+   so that s is the cube root of the local mean grain volume, as L of
+   --grain-size); the Lloyd centroids are weighted by 1/s(x)^lloyd_exponent.
+   5 = d + 2 is the exponent of a centroidal Voronoi tessellation in 3-D: its
+   cells have the diameter ~ rho^(-1/(d+2)), so weighting by 1/s^5 keeps the
+   sizes s(x), whereas 1/s^3 would flatten them to s^(3/5).  s0 <= 0: no grading. */
+struct Grading {
+  Vec3 p = Vec3::Zero();     // the point (m)
+  double r0 = 0.0;           // radius of the fine zone (m)
+  double ratio = 1.0;        // largest / finest size (>= 1)
+  double growth = 1.2;       // size ratio of neighbouring grains in the transition (> 1)
+  double s0 = 0.0;           // finest size (m); <= 0: uniform (no grading)
+  double lloyd_exponent = 5.0;
+
+  bool active() const { return s0 > 0.0; }
+  double r_cap() const { return r0 + (ratio - 1.0) * s0 / (growth - 1.0); }    // s = ratio s0 beyond
+  double size(const Vec3 &x) const
+  {
+    const double t = (x - p).norm() - r0;
+    if (t <= 0.0) return s0;
+    const double s = s0 + (growth - 1.0) * t;
+    return s < ratio * s0 ? s : ratio * s0;
+  }
+  // (s0/s(x))^lloyd_exponent in (0, 1]: the weight of the Lloyd centroids
+  double lloyd_weight(const Vec3 &x) const;
+};
+
+/* Throws std::runtime_error with a message naming the bad value: r0 > 0,
+   ratio >= 1, growth > 1, and p inside or on the boundary of the specimen
+   (for a cylinder: of the cylinder or of its prism). */
+void check_grading(const Domain &dom, const Grading &g);
+// the expected number of grains, the integral of 1/s(x)^3 over the specimen (g.s0 > 0)
+double graded_count(const Domain &dom, const Grading &g);
+// the s0 that makes graded_count = n (bisection); g.s0 is ignored
+double graded_s0(const Domain &dom, const Grading &g, double n);
+/* n seeds with density proportional to 1/s(x)^3: uniform points in the
+   specimen (as random_seeds) kept with probability (s0/s(x))^3.  Throws when
+   the acceptance rate would need more than ~2e9 draws. */
+std::vector<Vec3> graded_seeds(const Domain &dom, const Grading &g, int n, std::uint64_t seed);
+/* the centroid of a convex cell weighted by g.lloyd_weight (tetrahedra from
+   the vertex mean, a 4-point degree-2 rule each: exact for a weight linear
+   over each tetrahedron); mass (optional) = the integral of the weight */
+Vec3 weighted_centroid(const ConvexPolyhedron &c, const Grading &g, double *mass = nullptr);
 // box only: nx*ny*nz seeds at the centres of a regular grid of cells
 std::vector<Vec3> lattice_seeds(const Domain &dom, int nx, int ny, int nz);
 
@@ -80,11 +133,13 @@ struct Tessellation {
 struct TessellateOptions {
   int lloyd = 10;
   int threads = 0;    // 0: std::thread::hardware_concurrency()
+  Grading grading;    // active(): the Lloyd centroids are weighted by it
 };
 
 /* Delaunay (CGAL) -> neighbour lists -> each cell = domain clipped by the
    bisectors (nearest first).  `lloyd` centroidal iterations first, each
-   moving every seed to its cell's centroid.  Then faces of area below
+   moving every seed to its cell's centroid (weighted by opt.grading when
+   it is active).  Then faces of area below
    min_area = 1e-14 (V/N)^(2/3) are removed and interior facets are made
    consistent (face tag j on grain i <=> face tag i on grain j; a facet
    present on one side only is dropped on both).  Throws std::runtime_error
@@ -93,9 +148,10 @@ Tessellation tessellate(const Domain &dom, std::vector<Vec3> seeds,
                         const TessellateOptions &opt = TessellateOptions());
 
 // centroids (and volumes) of the cells of `seeds` without the final clean-up
+// (weighted by *grading when it is given and active; volume stays the plain volume)
 void cell_centroids(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
                     std::vector<Vec3> &centroid, std::vector<double> &volume,
-                    TessellationStats *stats = nullptr);
+                    TessellationStats *stats = nullptr, const Grading *grading = nullptr);
 
 /* ---------------------------------------------------------------------- */
 // grains and output

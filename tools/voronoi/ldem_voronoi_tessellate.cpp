@@ -27,6 +27,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <mutex>
 #include <random>
@@ -147,6 +148,40 @@ class FastCell {
       }
     }
     c = V > 0.0 ? Vec3(o + S1 / V) : o;
+  }
+
+  /* the centroid weighted by g.lloyd_weight: the tetrahedra (o, fan triangle)
+     from the vertex mean o, as volume_centroid, each with the symmetric
+     4-point degree-2 rule (points b (p0+p1+p2+p3) + (a-b) p_k, weights V/4),
+     which is exact when the weight is linear over the tetrahedron.  A cell
+     has ~50 such tetrahedra, so the weight varies by a few per cent over
+     one of them even in a steep grading. */
+  void weighted_centroid(const Grading &g, double &M, Vec3 &c) const
+  {
+    M = 0.0;
+    c.setZero();
+    if (v.empty()) return;
+    Vec3 o = Vec3::Zero();
+    for (const Vec3 &p : v) o += p;
+    o /= v.size();
+    const double qa = 0.5854101966249685, qb = 0.1381966011250105;    // (5 +- 3 sqrt5)/20, (5 - sqrt5)/20
+    Vec3 S1 = Vec3::Zero();
+    for (int f = 0; f < nfaces(); f++) {
+      const int b = beg[f], m = beg[f + 1] - b;
+      const Vec3 a = v[idx[b]] - o;
+      for (int k = 1; k + 1 < m; k++) {
+        const Vec3 bb = v[idx[b + k]] - o, cc = v[idx[b + k + 1]] - o;
+        const double vol = a.dot(bb.cross(cc)) / 6.0;
+        const Vec3 sum = qb * (a + bb + cc);    // + qb * 0 for the apex o
+        const Vec3 q[4] = {sum, sum + (qa - qb) * a, sum + (qa - qb) * bb, sum + (qa - qb) * cc};
+        for (const Vec3 &x : q) {
+          const double w = 0.25 * vol * g.lloyd_weight(o + x);
+          M += w;
+          S1 += w * x;
+        }
+      }
+    }
+    c = M > 0.0 ? Vec3(o + S1 / M) : o;
   }
 
   bool clip(const Vec3 &n, double d, std::int64_t ftag, double eps)
@@ -522,6 +557,200 @@ std::vector<Vec3> LDEM::Voronoi::random_seeds(const Domain &dom, int n, std::uin
   return s;
 }
 
+/* ---------------------------------------------------------------------- */
+// graded grain size
+
+double Grading::lloyd_weight(const Vec3 &x) const
+{
+  const double q = s0 / size(x);
+  if (lloyd_exponent == 5.0) return q * q * q * q * q;
+  if (lloyd_exponent == 3.0) return q * q * q;
+  return std::pow(q, lloyd_exponent);
+}
+
+void LDEM::Voronoi::check_grading(const Domain &dom, const Grading &g)
+{
+  if (!(g.r0 > 0.0) || !std::isfinite(g.r0)) throw std::runtime_error("--grade: R0 must be positive");
+  if (!(g.ratio >= 1.0) || !std::isfinite(g.ratio))
+    throw std::runtime_error("--grade: RATIO must be at least 1 (the coarsest over the finest grain size)");
+  if (!(g.growth > 1.0) || !std::isfinite(g.growth))
+    throw std::runtime_error("--grade: GROWTH must be greater than 1 (the size ratio of neighbouring grains)");
+  for (int k = 0; k < 3; k++)
+    if (!std::isfinite(g.p[k])) throw std::runtime_error("--grade: the point must be finite");
+  // inside or on the surface, to 1e-9 of the specimen size; for a cylinder on
+  // the true cylinder is accepted too (its prism's faces lie up to
+  // R (1 - cos(pi/M)) inside the circle)
+  const double tol = 1e-9 * dom.size();
+  bool ok = true;
+  for (const auto &pl : dom.planes())
+    if (pl.n.dot(g.p) > pl.d + tol) ok = false;
+  if (!ok && dom.kind == Domain::CYLINDER) {
+    const double R = 0.5 * dom.D;
+    ok = std::abs(g.p[2]) <= 0.5 * dom.H + tol && g.p.head<2>().norm() <= R + tol;
+  }
+  if (!ok) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "--grade: the point (%.6g, %.6g, %.6g) lies outside the specimen; give a point "
+                  "inside it or on its surface (the specimen is centred at the origin)",
+                  g.p[0], g.p[1], g.p[2]);
+    throw std::runtime_error(buf);
+  }
+}
+
+namespace {
+
+/* The specimen seen from the point p: a convex polyhedron is star-shaped about
+   any point inside or on it, so it is {p + r u : 0 <= r < t(u)} with t(u) the
+   distance to its surface along the unit vector u.  Then
+       integral f(|x - p|) dV = integral over the sphere of F(t(u)) du,
+   F(t) = integral_0^t f(r) r^2 dr,
+   here with F in closed form and the directions u a spherical Fibonacci
+   lattice of equal weights 4 pi / K.  The weights are rescaled so that the
+   same rule integrates f = 1 to the polyhedron's exact volume. */
+struct RadialQuadrature {
+  std::vector<double> t;
+  double w = 0.0;
+
+  RadialQuadrature(const Domain &dom, const Vec3 &p)
+  {
+    const int K = 1 << 17;
+    const std::vector<Domain::Plane> planes = dom.planes();
+    t.resize(K);
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    double V = 0.0;
+    for (int k = 0; k < K; k++) {
+      const double z = 1.0 - (2.0 * k + 1.0) / K, rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const Vec3 u(rho * std::cos(golden * k), rho * std::sin(golden * k), z);
+      double tk = HUGE_VAL;
+      for (const auto &pl : planes) {
+        const double nu = pl.n.dot(u);
+        // p on (or, on a cylinder's circle, just outside) a plane: no room that way
+        if (nu > 0.0) tk = std::min(tk, std::max(0.0, pl.d - pl.n.dot(p)) / nu);
+      }
+      t[k] = tk;
+      V += tk * tk * tk / 3.0;
+    }
+    w = V > 0.0 ? dom.polyhedron_volume() / V : 0.0;
+  }
+};
+
+// F(t) = integral_0^t r^2 / s(r)^3 dr for the size law of g
+double graded_F(const Grading &g, double t)
+{
+  const double s0 = g.s0, r0 = g.r0, k = g.growth - 1.0, rc = g.r_cap();
+  if (t <= r0) return t * t * t / (3.0 * s0 * s0 * s0);
+  double F = r0 * r0 * r0 / (3.0 * s0 * s0 * s0);
+  // s = s0 + k (r - r0) = u, r = (u - a)/k with a = s0 - k r0:
+  // integral r^2/u^3 dr = (1/k^3) [ln u + 2a/u - a^2/(2 u^2)]
+  const double a = s0 - k * r0;
+  auto G = [&](double r) {
+    const double u = s0 + k * (r - r0);
+    return (std::log(u) + 2.0 * a / u - a * a / (2.0 * u * u)) / (k * k * k);
+  };
+  const double te = std::min(t, rc);
+  F += G(te) - G(r0);
+  if (t > rc) {
+    const double sm = g.ratio * s0;
+    F += (t * t * t - rc * rc * rc) / (3.0 * sm * sm * sm);
+  }
+  return F;
+}
+
+double graded_count(const RadialQuadrature &q, const Grading &g)
+{
+  double N = 0.0;
+  for (double t : q.t) N += graded_F(g, t);
+  return N * q.w;
+}
+
+}    // namespace
+
+double LDEM::Voronoi::graded_count(const Domain &dom, const Grading &g)
+{
+  if (!g.active()) throw std::runtime_error("graded_count: s0 must be positive");
+  return ::graded_count(RadialQuadrature(dom, g.p), g);
+}
+
+double LDEM::Voronoi::graded_s0(const Domain &dom, const Grading &g, double n)
+{
+  // the count falls monotonically with s0, from V/s0^3 (all fine) to at
+  // least V/(ratio s0)^3 (all coarse): s0 lies in [(V/n)^(1/3)/ratio, (V/n)^(1/3)]
+  const RadialQuadrature q(dom, g.p);
+  Grading h = g;
+  const double s_uni = std::cbrt(dom.polyhedron_volume() / n);
+  double lo = std::log(s_uni / g.ratio), hi = std::log(s_uni);
+  for (int it = 0; it < 200 && hi - lo > 1e-13; it++) {
+    const double mid = 0.5 * (lo + hi);
+    h.s0 = std::exp(mid);
+    if (::graded_count(q, h) > n)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return std::exp(0.5 * (lo + hi));
+}
+
+std::vector<Vec3> LDEM::Voronoi::graded_seeds(const Domain &dom, const Grading &g, int n,
+                                              std::uint64_t seed)
+{
+  check_grading(dom, g);
+  if (!g.active()) throw std::runtime_error("--grade: s0 must be positive");
+  const Vec3 lo = dom.bbox_lo(), hi = dom.bbox_hi();
+  // a point of the bounding box is kept with probability (s0/s)^3, so about
+  // n Vbox / integral (s0/s)^3 dV points are drawn: refuse what would take
+  // minutes, and bound the loop so that it cannot run on forever
+  const double vbox = (hi - lo).prod();
+  const double veff = graded_count(dom, g) * g.s0 * g.s0 * g.s0;
+  const double expect = n * vbox / veff;
+  if (expect > 2e9) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "--grade: %d seeds at the acceptance rate %.3g of this size field would need about "
+                  "%.3g random points (limit 2e9); use a smaller RATIO, a larger R0 or fewer grains",
+                  n, veff / vbox, expect);
+    throw std::runtime_error(buf);
+  }
+  const double max_draws = std::max(1e6, 20.0 * expect);
+
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const std::vector<Domain::Plane> planes = dom.planes();
+  const double margin = 1e-9 * dom.size();    // as random_seeds
+  std::vector<Vec3> s;
+  s.reserve(n);
+  double draws = 0.0;
+  while ((int) s.size() < n) {
+    if (++draws > max_draws)
+      throw std::runtime_error("--grade: gave up drawing seeds after " + std::to_string((long long) max_draws) +
+                               " random points (" + std::to_string(s.size()) + " of " +
+                               std::to_string(n) + " placed)");
+    Vec3 x;
+    for (int k = 0; k < 3; k++) x[k] = lo[k] + (hi[k] - lo[k]) * U(rng);
+    bool ok = true;
+    for (const auto &p : planes)
+      if (p.n.dot(x) > p.d - margin) {
+        ok = false;
+        break;
+      }
+    if (!ok) continue;
+    const double q = g.s0 / g.size(x);
+    if (U(rng) < q * q * q) s.push_back(x);
+  }
+  return s;
+}
+
+Vec3 LDEM::Voronoi::weighted_centroid(const ConvexPolyhedron &c, const Grading &g, double *mass)
+{
+  FastCell fc;
+  fc.set(c);
+  double M;
+  Vec3 x;
+  fc.weighted_centroid(g, M, x);
+  if (mass) *mass = M;
+  return x;
+}
+
 std::vector<Vec3> LDEM::Voronoi::lattice_seeds(const Domain &dom, int nx, int ny, int nz)
 {
   if (dom.kind != Domain::BOX) throw std::runtime_error("ldem-voronoi: --lattice needs --box");
@@ -540,10 +769,22 @@ std::vector<Vec3> LDEM::Voronoi::lattice_seeds(const Domain &dom, int nx, int ny
 
 void LDEM::Voronoi::cell_centroids(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
                                    std::vector<Vec3> &centroid, std::vector<double> &volume,
-                                   TessellationStats *stats)
+                                   TessellationStats *stats, const Grading *grading)
 {
   centroid.assign(seeds.size(), Vec3::Zero());
   volume.assign(seeds.size(), 0.0);
+  if (grading && grading->active()) {
+    build_cells(
+        dom, seeds, threads,
+        [&](int i, const FastCell &c) {
+          double M;
+          Vec3 x;
+          c.volume_centroid(volume[i], x);
+          c.weighted_centroid(*grading, M, centroid[i]);
+        },
+        stats);
+    return;
+  }
   build_cells(
       dom, seeds, threads,
       [&](int i, const FastCell &c) { c.volume_centroid(volume[i], centroid[i]); }, stats);
@@ -564,7 +805,7 @@ Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seed
   std::vector<Vec3> cen;
   std::vector<double> vol;
   for (int it = 0; it < opt.lloyd; it++) {
-    cell_centroids(dom, seeds, opt.threads, cen, vol, &T.stats);
+    cell_centroids(dom, seeds, opt.threads, cen, vol, &T.stats, &opt.grading);
     seeds = cen;
     T.stats.lloyd_iterations++;
   }

@@ -23,6 +23,7 @@ namespace {
 const char *USAGE =
     "usage: ldem-voronoi (--box LX LY LZ | --cylinder D H [--sides M] [--prism equal-area|inscribed])\n"
     "                    (--grains N | --grain-size L | --lattice NX NY NZ)\n"
+    "                    [--grade X Y Z R0 RATIO [GROWTH]]\n"
     "                    [--seed S] [--lloyd K] [--density RHO]\n"
     "                    [--cleavage-dip DELTA --cleavage-dipdir OMEGA |\n"
     "                     --cleavage-angle THETA --cleavage-axis x|y] [--cleavage-scatter DEG]\n"
@@ -87,6 +88,8 @@ int main(int argc, char **argv)
   double dip = 0.0, dipdir = 0.0, cangle = 0.0;
   char caxis = 'x';
   std::string out, vtk, fractions;
+  bool have_grade = false;
+  Grading grade;
 
   std::string cmdline = "ldem-voronoi";
   for (int i = 1; i < argc; i++) cmdline += std::string(" ") + argv[i];
@@ -153,6 +156,22 @@ int main(int argc, char **argv)
       if ((long long) lat[0] * lat[1] * lat[2] < 2) fail("--lattice needs at least 2 grains");
       have_n = true;
       i += 3;
+    } else if (a == "--grade") {
+      // X Y Z R0 RATIO, then GROWTH if the next argument is a number (an
+      // option or a file name never is)
+      const std::string syn = "--grade X Y Z R0 RATIO [GROWTH]";
+      if (i + 5 >= argc) fail(syn + " needs at least 5 numbers");
+      if (have_grade) fail("--grade given twice");
+      for (int k = 0; k < 3; k++) grade.p[k] = to_double(syn, argv[i + 1 + k]);
+      grade.r0 = to_double(syn, argv[i + 4]);
+      grade.ratio = to_double(syn, argv[i + 5]);
+      i += 5;
+      if (i + 1 < argc) {
+        char *end = nullptr;
+        std::strtod(argv[i + 1], &end);
+        if (end != argv[i + 1] && *end == '\0') grade.growth = to_double(syn, argv[++i]);
+      }
+      have_grade = true;
     } else if (a == "--seed") {
       need(1);
       const long long s = to_int(a, argv[++i]);
@@ -223,6 +242,14 @@ int main(int argc, char **argv)
     dom.inscribed = inscribed;
   }
   if (lat[0] > 0 && dom.kind != Domain::BOX) fail("--lattice needs --box");
+  if (have_grade) {
+    if (lat[0] > 0) fail("--grade needs --grains or --grain-size (not --lattice)");
+    try {
+      check_grading(dom, grade);
+    } catch (const std::exception &e) {
+      fail(e.what());
+    }
+  }
   if ((have_dip || have_dipdir) && (have_angle || have_axis))
     fail("give either --cleavage-dip/--cleavage-dipdir or --cleavage-angle/--cleavage-axis");
   if (have_dip || have_dipdir)
@@ -254,7 +281,24 @@ int main(int argc, char **argv)
   std::vector<Vec3> seeds;
   if (lat[0] > 0)
     seeds = lattice_seeds(dom, lat[0], lat[1], lat[2]);
-  else {
+  else if (have_grade) {
+    // --grain-size L is the finest size s0; --grains N fixes s0 through the
+    // integral of 1/s^3 (the expected number of grains)
+    try {
+      if (grain_size > 0.0) {
+        grade.s0 = grain_size;
+        const double n = std::round(graded_count(dom, grade));
+        if (n < 2) fail("--grain-size with --grade gives fewer than 2 grains");
+        if (n > 1e8) fail("--grain-size with --grade gives too many grains");
+        ngrains = (long long) n;
+      } else
+        grade.s0 = graded_s0(dom, grade, (double) ngrains);
+      seeds = graded_seeds(dom, grade, (int) ngrains, seed);
+    } catch (const std::runtime_error &e) {
+      std::fprintf(stderr, "ldem-voronoi: ERROR: %s\n", e.what());
+      return 1;
+    }
+  } else {
     if (grain_size > 0.0) {
       const double n = std::round(dom.exact_volume() / (grain_size * grain_size * grain_size));
       if (n < 2) fail("--grain-size gives fewer than 2 grains");
@@ -272,6 +316,7 @@ int main(int argc, char **argv)
     TessellateOptions topt;
     topt.lloyd = lloyd;
     topt.threads = threads;
+    if (have_grade) topt.grading = grade;
     tess = tessellate(dom, seeds, topt);
     auto t0 = Clock::now();
     grains = make_grains(tess, gopt);
@@ -303,6 +348,11 @@ int main(int argc, char **argv)
                   dom.D, dom.H, dom.inscribed ? "inscribed" : "equal-area", dom.sides, rc,
                   (rc - R) / R, (R - ap) / R);
     }
+    if (have_grade)
+      std::printf("  grading         s0 = %.6g m within R0 = %.6g m of (%.6g, %.6g, %.6g), growth %.6g, "
+                  "%.6g m (RATIO %.6g) beyond r = %.6g m\n",
+                  grade.s0, grade.r0, grade.p[0], grade.p[1], grade.p[2], grade.growth,
+                  grade.ratio * grade.s0, grade.ratio, grade.r_cap());
     std::printf("  grains          %d\n", s.grains);
     std::printf("  bonds           %d  (mean %.4g per grain)\n", s.bonds, s.mean_bonds);
     std::printf("  vertices/faces  %d / %d\n", s.vertices, s.faces);
