@@ -15,6 +15,7 @@
 
 #include "ldem_rbsn.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -225,6 +226,45 @@ std::string AtomVecGrain::check_shape(int i) const
   if (mp.centroid.norm() > 1e-6 * size)
     return fmt::format("its centroid lies {:.3g} grain sizes from the atom position (the Atoms "
                        "section must give the centroid)", mp.centroid.norm() / size);
+
+  // convex: every vertex on the inner side of every face plane (a face that is not
+  // planar has vertices on both sides of its own plane and fails too)
+  for (std::size_t f = 0; f < poly.faces.size(); f++) {
+    const LDEM::FacetProperties fp = poly.facet(f);
+    for (std::size_t k = 0; k < poly.verts.size(); k++) {
+      const double d = fp.normal.dot(poly.verts[k] - fp.centroid);
+      if (d > 1e-8 * size)
+        return fmt::format("it is not convex: vertex {} lies {:.3g} grain sizes outside the plane "
+                           "of face {} (a non-convex, non-planar or self-intersecting polyhedron)",
+                           k, d / size, f);
+    }
+    if (!(s.h[f] < 100.0 * size))
+      return fmt::format("face {} has a nucleus distance h = {} of {:.3g} grain sizes (it is the "
+                         "distance between two neighbouring Voronoi nuclei, about one grain size)",
+                         f, s.h[f], s.h[f] / size);
+  }
+
+  // the rigid-body data of the Atoms and Grains sections belong to this polyhedron: in the
+  // body frame (the principal frame) its inertia, scaled by the mass, is diag(I1, I2, I3)
+  const LDEM::Mat3 J = (rmass[i] / mp.volume) * mp.inertia;
+  const double Imax = std::max(inertia[i][0], std::max(inertia[i][1], inertia[i][2]));
+  double off = std::max(fabs(J(0, 1)), std::max(fabs(J(0, 2)), fabs(J(1, 2))));
+  if (off > 1e-6 * Imax)
+    return fmt::format("in its body frame its inertia tensor has off-diagonal terms of {:.3g} of "
+                       "its largest moment: the quaternion of the Grains section does not turn "
+                       "the grain's principal axes onto the body frame", off / Imax);
+  for (int k = 0; k < 3; k++)
+    if (fabs(J(k, k) - inertia[i][k]) > 1e-6 * Imax)
+      return fmt::format("its principal moments from the polyhedron and the mass {:.6g} are "
+                         "{:.6g} {:.6g} {:.6g}, the Grains section gives {:.6g} {:.6g} {:.6g}; "
+                         "check the mass (Atoms section) and the moments", rmass[i], J(0, 0),
+                         J(1, 1), J(2, 2), inertia[i][0], inertia[i][1], inertia[i][2]);
+  // the contact radius: the largest sphere about the centroid inside the grain (a smaller
+  // one is allowed; one beyond the farthest vertex is not a radius of this grain)
+  const double rmax = poly.max_distance(LDEM::Vec3::Zero());
+  if (radius[i] > rmax * (1.0 + 1e-9))
+    return fmt::format("its contact radius {:.6g} (Atoms section) exceeds the distance {:.6g} of "
+                       "its farthest vertex from the centroid", radius[i], rmax);
   return "";
 }
 

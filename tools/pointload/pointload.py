@@ -312,12 +312,16 @@ def compare(gbm, fem, theta, png=None):
     pts = np.column_stack([x[sel], y[sel], z[sel]])
     s3_fem = sigma3(fem_at(fem, pts))
 
-    def l2(mask):
-        return float(np.sqrt(np.sum((s3_gbm[sel][mask] - s3_fem[mask]) ** 2) /
-                             np.sum(s3_fem[mask] ** 2)))
-    err = l2(np.ones(len(s3_fem), bool))
-    err10 = l2(r_load[sel] > 0.010)
-    err_far = l2(r_load[sel] > 0.020)
+    err = float(np.sqrt(np.sum((s3_gbm[sel] - s3_fem) ** 2) / np.sum(s3_fem ** 2)))
+
+    # fixed physical zones, the same at every resolution: every grain near the mid-plane
+    # whose centroid lies beyond R of the load (and 1 grain size inside the faces)
+    def beyond(R):
+        m = mid & (r_load > R) & (np.abs(x) < L / 2 - dg) & (z > -L / 2 + dg) & (z < L / 2 - dg)
+        f = sigma3(fem_at(fem, np.column_stack([x[m], y[m], z[m]])))
+        return float(np.sqrt(np.sum((s3_gbm[m] - f) ** 2) / np.sum(f ** 2)))
+    err10 = beyond(0.010)
+    err_far = beyond(0.020)
     if png:
         import matplotlib
         matplotlib.use("Agg")
@@ -428,6 +432,28 @@ def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grad
     return r
 
 
+def recompute(out, source=None):
+    from ldemtest import Grains
+    if source:
+        old = [json.loads(l) for l in open(source) if l.startswith("{")]
+    else:
+        old = json.load(open(os.path.join(out, "results.json")))
+    res = []
+    for r in old:
+        grade = r.get("graded")
+        tag = f"t{int(r['theta'])}_n{r['grains']}_s{r['seed']}" + ("_graded" if grade else "")
+        work = os.path.join(out, "gbm_" + tag)
+        g = Grains(os.path.join(work, "pl.data"))
+        gbm = dict(rows=np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9),
+                   size=(L ** 3 / r["grains"]) ** (1 / 3), grains=g, grade=grade)
+        fem = fem_cached(out, r["theta"], r["fem_n"])
+        png = os.path.join(out, f"pointload_{tag}.png")
+        r.update(compare(gbm, fem, r["theta"], png if os.path.exists(png) else None))
+        print(json.dumps(r), flush=True)
+        res.append(r)
+    return res
+
+
 def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
     """The FEM's own mesh convergence: sigma_3 of each mesh at the points of the 1e4-grain
     comparison (theta, seed) against the finest mesh, over the whole compared zone and
@@ -438,16 +464,17 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
     rows, d = np.loadtxt(dump, skiprows=9), (L ** 3 / 10000) ** (1 / 3)
     x, y, z = rows[:, 1], rows[:, 2], rows[:, 3]
     r = np.sqrt(x ** 2 + y ** 2 + (z - L / 2) ** 2)
-    sel = (np.abs(y) < 0.5 * d) & (r > 2 * d) & (np.abs(x) < L / 2 - d) & (z > -L / 2 + d) & \
-        (z < L / 2 - d)
-    pts = np.column_stack([x[sel], y[sel], z[sel]])
+    keep = (np.abs(y) < 0.5 * d) & (np.abs(x) < L / 2 - d) & (z > -L / 2 + d) & (z < L / 2 - d)
+    zones = (("err", keep & (r > 2 * d)), ("err_beyond_10mm", keep & (r > 0.010)),
+             ("err_beyond_20mm", keep & (r > 0.020)))
+    pts = np.column_stack([x[keep], y[keep], z[keep]])
     s3 = {n: sigma3(fem_at(fem_cached(out, theta, n), pts)) for n in meshes}
     ref = s3[meshes[-1]]
     res = []
     for n in meshes[:-1]:
         e = {}
-        for name, m in (("err", r[sel] > 0), ("err_beyond_10mm", r[sel] > 0.010),
-                        ("err_beyond_20mm", r[sel] > 0.020)):
+        for name, m in zones:
+            m = m[keep]
             e[name] = float(np.sqrt(np.sum((s3[n][m] - ref[m]) ** 2) / np.sum(ref[m] ** 2)))
         e.update(theta=theta, mesh=n, against=meshes[-1],
                  fem_time=fem_cached(out, theta, n)["fem_time"])
@@ -458,14 +485,14 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["one", "all", "fem-convergence", "plot"],
+    ap.add_argument("mode", choices=["one", "all", "fem-convergence", "plot", "recompute"],
                     help="one case, the full study, the FEM's own mesh convergence, or only "
                          "the error-against-time plot of OUT/results.json")
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="pointload_out")
     ap.add_argument("--grains", type=int, default=10000)
     ap.add_argument("--theta", type=float, default=0.0)
-    ap.add_argument("--fem-n", type=int, default=40)
+    ap.add_argument("--fem-n", type=int, default=30)
     ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
@@ -479,6 +506,8 @@ def main():
     ap.add_argument("--grade", nargs="+", default=None,
                     help="graded specimen: the ldem-voronoi --grade arguments")
     ap.add_argument("--quick", action="store_true", help="all: only seed 1, no 2e4 grains")
+    ap.add_argument("--from", dest="source", default=None,
+                    help="recompute: the JSON lines printed by a study (default OUT/results.json)")
     ap.add_argument("--figures", default=None,
                     help="copy the PNGs and results.json here (e.g. doc/figures)")
     args = ap.parse_args()
@@ -491,6 +520,12 @@ def main():
     if args.mode == "plot":
         with open(resfile) as f:
             results = json.load(f)
+    elif args.mode == "recompute":
+        # the errors again from the runs' dumps (OUT/results.json or the JSON lines of a log
+        # given with --from), e.g. after a change of the error measures
+        results = recompute(out, args.source)
+        with open(resfile, "w") as f:
+            json.dump(results, f, indent=1)
     elif args.mode == "one":
         results = [one_case(build, out, args.grains, args.theta, args.seed, args.fem_n,
                             args.load, fem_load, args.grade, args.var)]

@@ -543,7 +543,14 @@ std::vector<Vec3> LDEM::Voronoi::random_seeds(const Domain &dom, int n, std::uin
   const double margin = 1e-9 * dom.size();
   std::vector<Vec3> s;
   s.reserve(n);
+  // the specimen fills at least pi/4 of its bounding box: a few draws per seed, unless
+  // the specimen has no room for seeds inside its margin (bounded instead of looping)
+  const double max_draws = 1000.0 * n + 1e6;
+  double draws = 0.0;
   while ((int) s.size() < n) {
+    if (++draws > max_draws)
+      throw std::runtime_error("gave up drawing seeds after " + std::to_string((long long) max_draws) +
+                               " random points: is the specimen thinner than its margin?");
     Vec3 x;
     for (int k = 0; k < 3; k++) x[k] = lo[k] + (hi[k] - lo[k]) * U(rng);
     bool ok = true;

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -70,7 +71,21 @@ double seconds_since(Clock::time_point t0)
 
 }    // namespace
 
+static int run(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+  // a grain count beyond the memory of the machine: a message instead of an abort
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc &) {
+    std::fprintf(stderr, "ldem-voronoi: ERROR: out of memory (about 12 KB per grain are "
+                         "needed); ask for fewer grains\n");
+    return 1;
+  }
+}
+
+static int run(int argc, char **argv)
 {
   const auto t_start = Clock::now();
   bool have_domain = false, have_n = false, quiet = false;
@@ -250,6 +265,23 @@ int main(int argc, char **argv)
       fail(e.what());
     }
   }
+  {
+    // a specimen thinner than the seeds' margin from its surface has no room for a seed
+    const Vec3 ext = dom.bbox_hi() - dom.bbox_lo();
+    if (ext.minCoeff() < 1e-6 * ext.maxCoeff())
+      fail("the specimen is too thin: its smallest extent is below 1e-6 of its largest");
+  }
+  if (dip < 0.0 || dip > 90.0) fail("--cleavage-dip must be between 0 and 90 degrees");
+  if (dipdir < 0.0 || dipdir > 360.0) fail("--cleavage-dipdir must be between 0 and 360 degrees");
+  if (cangle < 0.0 || cangle > 180.0) fail("--cleavage-angle must be between 0 and 180 degrees");
+  if (!vtk.empty() && vtk == out) fail("--vtk and -o name the same file");
+  // an unwritable output fails now, not after the tessellation
+  for (const std::string &path : {out, vtk}) {
+    if (path.empty()) continue;
+    FILE *fp = std::fopen(path.c_str(), "a");
+    if (!fp) fail("cannot write " + path);
+    std::fclose(fp);
+  }
   if ((have_dip || have_dipdir) && (have_angle || have_axis))
     fail("give either --cleavage-dip/--cleavage-dipdir or --cleavage-angle/--cleavage-axis");
   if (have_dip || have_dipdir)
@@ -305,7 +337,12 @@ int main(int argc, char **argv)
       if (n > 1e8) fail("--grain-size gives too many grains");
       ngrains = (long long) n;
     }
-    seeds = random_seeds(dom, (int) ngrains, seed);
+    try {
+      seeds = random_seeds(dom, (int) ngrains, seed);
+    } catch (const std::runtime_error &e) {
+      std::fprintf(stderr, "ldem-voronoi: ERROR: %s\n", e.what());
+      return 1;
+    }
   }
 
   Tessellation tess;

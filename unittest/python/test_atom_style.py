@@ -258,7 +258,39 @@ BAD = {
                      r"Expected floating point|non-positive moment"),
     "no vertices header": (lambda t: t.replace(" vertices\n", " something\n", 1),
                            r"Unknown identifier in data file|no 'N vertices' header"),
+    # values that parse but do not belong to the polyhedron
+    "mass x1000": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 3, repr(1000 * float(L[0].split()[3])))] + L[1:]),
+                   r"grain 1 is invalid: its principal moments from the polyhedron and the mass"),
+    "inertia x1000": (lambda t: edit_data(t, "Grains", lambda L: [set_field(L[0], 1, repr(1000 * float(L[0].split()[1])))] + L[1:]),
+                      r"grain 1 is invalid: its principal moments .* Grains section gives"),
+    "h = 1e300": (lambda t: edit_data(t, "Faces", lambda L: [set_field(L[0], 3, "1e300")] + L[1:]),
+                  r"face 0 has a nucleus distance h = 1e\+300"),
+    "contact radius 1 m": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 4, "1.0")] + L[1:]),
+                           r"its contact radius 1 .* exceeds the distance"),
+    "non-convex grain": (lambda t: nudge_vertex(t, 1e-6),
+                         r"grain 1 is invalid: it is not convex: vertex 0 lies"),
 }
+
+
+def nudge_vertex(text, eps):
+    """Move vertex 0 of grain 1 radially outwards from the grain's centre by eps of its
+    distance: the cube is then (barely) non-convex, its volume and inertia change by less
+    than the other checks' tolerances."""
+    centre = [float(v) for v in _first_atom_xyz(text)]
+
+    def fn(L):
+        w = L[0].split()
+        assert w[0] == "1" and w[1] == "0"
+        p = [float(v) for v in w[2:5]]
+        q = [c + (a - c) * (1 + eps) for a, c in zip(p, centre)]
+        return [" ".join(w[:2] + [repr(v) for v in q])] + L[1:]
+    return edit_data(text, "Vertices", fn)
+
+
+def _first_atom_xyz(text):
+    lines = text.split("\n")
+    i = [l.split("#")[0].strip() for l in lines].index("Atoms")
+    return lines[i + 2].split()[5:8]
 
 
 @pytest.mark.parametrize("case", sorted(BAD))
@@ -277,6 +309,20 @@ run 0 post no
     msg = res.error_message()
     assert msg is not None, res.output[-2000:]
     assert re.search(message, msg), msg
+
+
+def test_a_quaternion_that_does_not_match_the_polyhedron_is_an_error(cylinder, tmp_path):
+    """A Voronoi grain (not a cube, whose inertia is the same about every axis) given the
+    identity quaternion instead of its own: its body-frame inertia is not diagonal."""
+    text = open(cylinder).read()
+    bad = edit_data(text, "Grains", lambda L: [" ".join(L[0].split()[:4] + ["1", "0", "0", "0"] +
+                                                        L[0].split()[8:])] + L[1:])
+    (tmp_path / "bad.data").write_text(bad)
+    res = run_lammps(HEAD + READ_DATA.format(file="bad.data") +
+                     "\nbond_style zero\nbond_coeff *\nrun 0 post no\n", tmp_path, timeout=60)
+    assert res.returncode != 0
+    assert re.search(r"off-diagonal terms .* the quaternion of the Grains section",
+                     res.error_message() or ""), res.output[-2000:]
 
 
 def test_grains_are_sorted_in_space_without_a_pair_style(cylinder, tmp_path):

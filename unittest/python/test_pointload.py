@@ -1,7 +1,8 @@
 """The point-load comparison against CalculiX runs end to end (tools/pointload): 2500
-grains, isotropy plane vertical, FEM 20^3 C3D8I loaded, like the GBM, through the loaded
-grain as one rigid body.  The full study (3 orientations x 3 resolutions) is
-`tools/ldem pointload`; its results are in doc/validation.md."""
+grains, isotropy plane vertical, the 1 kN load on the axis (fix point/load at the centre
+of the top face) against a 20^3 C3D8I mesh loaded at its centre node.  The full study
+(orientations, resolutions, seeds, graded specimens) is `tools/ldem pointload`; its results
+are in doc/validation.md."""
 import os
 import shutil
 import sys
@@ -19,11 +20,13 @@ def test_point_load_small(tmp_path):
     build = os.path.dirname(os.environ["LDEM_LMP"])
     gbm = pointload.run_gbm(build, str(tmp_path / "gbm"), 2500, 0.0)
     assert gbm["converged"] < 1e-6
-    fem = pointload.run_fem(str(tmp_path / "fem"), 0.0, 20, rigid=gbm["rigid"])
-    err, err_far, npts, err_avg = pointload.compare(gbm, fem, 0.0, str(tmp_path / "pl.png"))
-    print(f"point load, 2500 grains, theta 0: relative L2 error {err:.4f} "
-          f"(FEM averaged over the grains {err_avg:.4f}, beyond 20 mm {err_far:.4f}), "
-          f"{npts} grains compared")
-    assert npts > 100
-    assert err < 0.10 and err_avg < 0.10
+    fem = pointload.run_fem(str(tmp_path / "fem"), 0.0, 20)
+    r = pointload.compare(gbm, fem, 0.0, str(tmp_path / "pl.png"))
+    print(f"point load on the axis, 2500 grains, theta 0: relative L2 error of sigma_3 "
+          f"{r['err']:.4f} outside 2 grain sizes, {r['err_beyond_10mm']:.4f} beyond 10 mm, "
+          f"{r['err_beyond_20mm']:.4f} beyond 20 mm; {r['points']} grains compared")
+    assert r["points"] > 100
+    # measured 2026-12-15: 0.099 and 0.057 (136 grains); a load off the axis, a wrong
+    # stiffness or a missing fictitious stress each give tens of per cent
+    assert r["err"] < 0.25 and r["err_beyond_20mm"] < 0.08
     assert os.path.getsize(tmp_path / "pl.png") > 10000
