@@ -259,12 +259,14 @@ std::string AtomVecGrain::check_shape(int i) const
                          "{:.6g} {:.6g} {:.6g}, the Grains section gives {:.6g} {:.6g} {:.6g}; "
                          "check the mass (Atoms section) and the moments", rmass[i], J(0, 0),
                          J(1, 1), J(2, 2), inertia[i][0], inertia[i][1], inertia[i][2]);
-  // the contact radius: the largest sphere about the centroid inside the grain (a smaller
-  // one is allowed; one beyond the farthest vertex is not a radius of this grain)
+  // the contact radius: the data file gives the largest sphere about the centroid inside
+  // the grain; other radii are a modelling choice (set diameter), but one beyond twice the
+  // farthest vertex belongs to some other grain (a unit or column mistake)
   const double rmax = poly.max_distance(LDEM::Vec3::Zero());
-  if (radius[i] > rmax * (1.0 + 1e-9))
-    return fmt::format("its contact radius {:.6g} (Atoms section) exceeds the distance {:.6g} of "
-                       "its farthest vertex from the centroid", radius[i], rmax);
+  if (radius[i] > 2.0 * rmax)
+    return fmt::format("its contact radius {:.6g} (Atoms section, or set diameter) exceeds twice "
+                       "the distance {:.6g} of its farthest vertex from the centroid", radius[i],
+                       rmax);
   return "";
 }
 

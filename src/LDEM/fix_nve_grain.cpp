@@ -8,7 +8,10 @@
 #include "atom.h"
 #include "atom_vec_grain.h"
 #include "error.h"
+#include "update.h"
 #include "math_extra.h"
+
+#include <cmath>
 
 using namespace LAMMPS_NS;
 
@@ -46,7 +49,10 @@ void FixNVEGrain::initial_integrate(int /*vflag*/)
   int nlocal = atom->nlocal;
   if (igroup == atom->firstgroup) nlocal = atom->nfirst;
 
+  double *radius = atom->radius;
   dtq = 0.5 * dtv;
+  const double dt2 = dtv * dtv;
+  int unstable = -1;
 
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) {
@@ -57,6 +63,11 @@ void FixNVEGrain::initial_integrate(int /*vflag*/)
       x[i][0] += dtv * v[i][0];
       x[i][1] += dtv * v[i][1];
       x[i][2] += dtv * v[i][2];
+      // a grain that moves half its contact radius in one step: the integration has
+      // left the stable range (no contact or bond survives such a step)
+      if ((v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]) * dt2 >
+          0.25 * radius[i] * radius[i])
+        unstable = i;
 
       angmom[i][0] += dtf * torque[i][0];
       angmom[i][1] += dtf * torque[i][1];
@@ -69,6 +80,22 @@ void FixNVEGrain::initial_integrate(int /*vflag*/)
       // half-step spin at the new orientation: what the forces of this step see
       MathExtra::mq_to_omega(angmom[i], quat[i], inertia[i], omega[i]);
     }
+  if (unstable >= 0) blow_up(unstable);
+}
+
+/* ----------------------------------------------------------------------
+   stop a run that blows up, with the time step in the message
+------------------------------------------------------------------------- */
+
+void FixNVEGrain::blow_up(int i)
+{
+  double **v = atom->v;
+  const double speed = sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+  error->one(FLERR, "Fix nve/grain: grain {} moved {:.3g} of its contact radius in one step "
+             "(speed {:.3g}) at step {}: the run is unstable. The time step {:.4g} is probably "
+             "above the stable step; compare it with compute grain/timestep (use a fraction "
+             "of that estimate, e.g. 0.3-0.5)", atom->tag[i], speed * dtv / atom->radius[i],
+             speed, update->ntimestep, dtv);
 }
 
 /* ---------------------------------------------------------------------- */

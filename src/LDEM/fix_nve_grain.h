@@ -31,6 +31,7 @@ class FixNVEGrain : public FixNVE {
 
  private:
   double dtq;
+  void blow_up(int);
   class AtomVecGrain *avec;
 };
 

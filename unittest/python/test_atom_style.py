@@ -266,7 +266,7 @@ BAD = {
     "h = 1e300": (lambda t: edit_data(t, "Faces", lambda L: [set_field(L[0], 3, "1e300")] + L[1:]),
                   r"face 0 has a nucleus distance h = 1e\+300"),
     "contact radius 1 m": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 4, "1.0")] + L[1:]),
-                           r"its contact radius 1 .* exceeds the distance"),
+                           r"its contact radius 1 .* exceeds twice the distance"),
     "non-convex grain": (lambda t: nudge_vertex(t, 1e-6),
                          r"grain 1 is invalid: it is not convex: vertex 0 lies"),
 }
