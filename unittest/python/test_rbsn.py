@@ -252,8 +252,9 @@ def test_energy_conservation(box, tmp_path):
 def test_three_times_the_estimate_diverges(box, tmp_path):
     rows, res = energy_run(tmp_path, box, 3.0, 3000, every=100, expect_ok=False)
     e = rows[:, 4]
-    # grains fly apart (LAMMPS stops: bond atoms missing), or the energy explodes
-    blown = res.returncode != 0 and "missing" in res.output
+    # fix nve/grain stops the run (a grain moves half its radius in a step), or the
+    # energy explodes
+    blown = res.returncode != 0 and "the run is unstable" in res.output
     grown = len(e) > 1 and ((not np.all(np.isfinite(e))) or e[-1] > 1e3 * e[0])
     assert blown or grown, res.output[-2000:]
 

@@ -1,0 +1,139 @@
+#!/usr/bin/python3
+"""Fuzz the LDEM data-file reader: mutated data files through read_data (+ run 0).
+
+Each case takes a valid data file (a cube lattice, written independently of the
+pre-processor, and a small Voronoi box from ldem-voronoi), applies one or two random
+mutations (a line deleted, duplicated or truncated, two lines swapped, a header count
+changed by one, a number replaced by 0, -1, 1e300, 1e-300, nan, inf, a huge integer or a
+word) and runs LAMMPS on it.  Every run must end either normally or with a LAMMPS ERROR
+message within the time limit; a signal, a run without an ERROR line and a non-zero
+status, or a hang is a finding, and its input is kept in OUT/findings/.
+
+    fuzz_data.py --build build --cases 2000 --out fuzz_out [--seed 1]
+"""
+import argparse
+import json
+import os
+import random
+import re
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
+
+SCRIPT = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.05
+special_bonds lj 0 1 1 coul 0 1 1
+read_data case.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces fix LDEM_GRAINS records "Bond Records"
+bond_style rbsn/aniso
+bond_coeff * 1e10
+fix fs all fictitious-stress 30e9 70e9 20e9 0.2 0.3
+fix 1 all nve/grain
+timestep 1e-8
+run 10 post no
+"""
+
+VALUES = ["0", "-1", "1e300", "1e-300", "nan", "inf", "-inf", "99999999999", "abc", "0.5", "-0.5",
+          "3", "1e-9"]
+
+
+def mutate(lines, rng):
+    lines = list(lines)
+    kind = rng.choice(["delete", "duplicate", "truncate", "swap", "header", "value", "value",
+                       "value"])
+    body = [i for i, l in enumerate(lines) if l.strip() and not l[0].isalpha()]
+    i = rng.choice(body)
+    if kind == "delete":
+        del lines[i]
+    elif kind == "duplicate":
+        lines.insert(i, lines[i])
+    elif kind == "truncate":
+        lines[i] = lines[i][:rng.randrange(max(len(lines[i]), 1))]
+    elif kind == "swap":
+        j = rng.choice(body)
+        lines[i], lines[j] = lines[j], lines[i]
+    elif kind == "header":
+        heads = [k for k, l in enumerate(lines[:20]) if re.match(r"^\s*\d+\s+[a-z]", l)]
+        k = rng.choice(heads)
+        w = lines[k].split(None, 1)
+        lines[k] = f"{int(w[0]) + rng.choice([-1, 1])} {w[1]}"
+    else:
+        w = lines[i].split()
+        if w:
+            w[rng.randrange(len(w))] = rng.choice(VALUES)
+            lines[i] = " ".join(w)
+    return lines, kind
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--cases", type=int, default=2000)
+    ap.add_argument("--out", default="fuzz_out")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timeout", type=float, default=30.0)
+    args = ap.parse_args()
+    from ldemtest import cube_lattice
+    build = os.path.abspath(args.build)
+    out = os.path.abspath(args.out)
+    os.makedirs(os.path.join(out, "findings"), exist_ok=True)
+    work = os.path.join(out, "work")
+    os.makedirs(work, exist_ok=True)
+    subprocess.run([f"{build}/ldem-voronoi", "--box", "0.02", "0.02", "0.02", "--grains", "30",
+                    "--seed", "3", "--quiet", "-o", os.path.join(out, "vor.data")], check=True)
+    bases = {"lattice": cube_lattice(3, 2, 2, a=0.01).split("\n"),
+             "voronoi": open(os.path.join(out, "vor.data")).read().split("\n")}
+    with open(os.path.join(work, "in.case"), "w") as f:
+        f.write(SCRIPT)
+    env = dict(os.environ, LD_LIBRARY_PATH=build)
+    rng = random.Random(args.seed)
+    tally = {"ok": 0, "error": 0, "finding": 0}
+    kinds = {}
+    findings = []
+    t0 = time.time()
+    for case in range(args.cases):
+        base = rng.choice(sorted(bases))
+        lines, kind = mutate(bases[base], rng)
+        if rng.random() < 0.3:
+            lines, k2 = mutate(lines, rng)
+            kind += "+" + k2
+        text = "\n".join(lines)
+        with open(os.path.join(work, "case.data"), "w") as f:
+            f.write(text)
+        try:
+            res = subprocess.run([f"{build}/lmp", "-in", "in.case", "-log", "none"], cwd=work,
+                                 capture_output=True, text=True, timeout=args.timeout, env=env)
+            output = res.stdout + res.stderr
+            if res.returncode == 0:
+                verdict = "ok"
+            elif res.returncode > 0 and "ERROR" in output:
+                verdict = "error"
+            else:
+                verdict = "finding"
+        except subprocess.TimeoutExpired:
+            verdict, output = "finding", "timeout"
+        tally[verdict] += 1
+        kinds.setdefault(kind.split("+")[0], {"ok": 0, "error": 0, "finding": 0})[verdict] += 1
+        if verdict == "finding":
+            name = os.path.join(out, "findings", f"case{case}_{base}.data")
+            with open(name, "w") as f:
+                f.write(text)
+            findings.append(dict(case=case, base=base, kind=kind, rc=getattr(res, "returncode", None)
+                                 if output != "timeout" else "timeout", tail=output[-400:]))
+    summary = dict(cases=args.cases, seed=args.seed, tally=tally, by_mutation=kinds,
+                   findings=findings, seconds=round(time.time() - t0, 1))
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    print(json.dumps({k: summary[k] for k in ("cases", "tally", "seconds")}))
+    for fd in findings[:20]:
+        print("FINDING", fd["case"], fd["base"], fd["kind"], fd["rc"], fd["tail"][-200:].replace("\n", " | "))
+    return 1 if findings else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
