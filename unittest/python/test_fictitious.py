@@ -73,6 +73,64 @@ def impose(lmp, grains, N, F, Q):
     ldemtest.impose(lmp, grains, F, Q, N)
 
 
+def affine_patch_errors(tmp_path, data, grains, interior, E_R, deg, force, rng,
+                        per_grain=False):
+    """One affine strain with a finite rotation (isotropy plane at deg from z, in the x-z
+    plane) on the specimen `data`: the largest force and torque on an interior grain and
+    the largest error of its Love-Weber stress against C : eps plus the predicted
+    second-order terms, relative to a typical bond force, that force times the grain size,
+    and the largest stress.  The bond-force scale is the larger of the spring and the total
+    facet stress times V^(2/3), with the mean grain volume, or each grain's own
+    (per_grain: on a graded specimen one scale would be loose on the fine grains).
+    Returns (interior grains checked, force, torque, stress errors)."""
+    N = grains.nuclei()
+    # facet geometry of the interior grains, computed once per specimen
+    cache = grains.__dict__.setdefault("_patch_facets", {})
+    facets = {g: cache.setdefault(g, [(grains.facet(grains.index[g], fi), h) for fi, (_, h, _) in
+                                      enumerate(grains.faces[grains.index[g]])]) for g in interior}
+    th = np.radians(deg)
+    axis = np.array([np.sin(th), 0.0, np.cos(th)])
+    lmp = open_lammps(tmp_path, data, E_R, fix_line(PL, axis, f"force {force}"))
+    Cm = ti_stiffness(**PL, a=axis)
+    G = rng.uniform(-1e-3, 1e-3, (3, 3))    # round-off floor: 1e-18 m / (1e-3 h)
+    eps, W = 0.5 * (G + G.T), 0.5 * (G - G.T)
+    Q = expm_skew(W)
+    impose(lmp, grains, N, Q @ (np.eye(3) + eps), Q)
+    lmp.command("run 0 post no")
+    n = lmp.extract_global("nlocal")
+    ids = lmp.numpy.extract_atom("id")[:n]
+    f = lmp.numpy.extract_atom("f")[:n]
+    t = lmp.numpy.extract_atom("torque")[:n]
+    s = lmp.numpy.extract_compute("gs", 1, 2)[:n]
+    sig = np.einsum("ijkl,kl->ij", Cm, eps)
+    stress = max(np.abs(sig).max(), E_R * np.abs(eps).max())
+    Vmean = np.mean(grains.volume)
+    worst_f = worst_t = worst_s = 0.0
+    checked = 0
+    for k in range(n):
+        g = int(ids[k])
+        if g not in interior:
+            continue
+        checked += 1
+        V = grains.volume[grains.index[g]]
+        Vs = V if per_grain else Vmean
+        fbond, size = stress * Vs ** (2 / 3), Vs ** (1 / 3)
+        worst_f = max(worst_f, np.linalg.norm(f[k]) / fbond)
+        want = sig.copy()
+        torque = np.zeros(3)
+        for (area, _, nrm), h in facets[g]:
+            want += area * h / (2 * V) * 0.5 * (np.outer(sig @ nrm, eps @ nrm) +
+                                                 np.outer(eps @ nrm, sig @ nrm))
+            # the facet force acts half a jump (eps h n / 2) from the facet centroid
+            torque += 0.5 * h * area * np.cross(eps @ nrm, sig @ nrm)
+        worst_t = max(worst_t, np.linalg.norm(t[k] - Q @ torque) / (fbond * size))
+        sv = s[k]
+        S = np.array([[sv[0], sv[3], sv[4]], [sv[3], sv[1], sv[5]], [sv[4], sv[5], sv[2]]])
+        worst_s = max(worst_s, np.abs(Q.T @ S @ Q - want).max())
+    lmp.close()
+    return checked, worst_f, worst_t, worst_s / np.abs(sig).max()
+
+
 @pytest.mark.parametrize("force", ["average", "compact", "lever"])
 def test_patch_test_ti(box, tmp_path, force):
     """Affine strain (with a finite rotation) on 1000 Voronoi grains: interior grains in
@@ -83,53 +141,16 @@ def test_patch_test_ti(box, tmp_path, force):
     the centroid, which adds (1/2V) sum A h sym(sigma n (x) eps n) to the stress and
     sum A h/2 (eps n) x (sigma n) to the torque (zero for the springs alone)."""
     grains = Grains(box)
-    N = grains.nuclei()
     interior = set(grains.ids[grains.interior()])
     rng = np.random.default_rng(8)
-    faces = {g: [(grains.facet(grains.index[g], fi), h) for fi, (_, h, _) in
-                 enumerate(grains.faces[grains.index[g]])] for g in interior}
     for E_R in (PL["E1"], PL["E2"], 0.5 * PL["E1"]):
         for deg in (0, 30, 60, 90):
-            th = np.radians(deg)
-            axis = np.array([np.sin(th), 0.0, np.cos(th)])
-            lmp = open_lammps(tmp_path, box, E_R, fix_line(PL, axis, f"force {force}"))
-            Cm = ti_stiffness(**PL, a=axis)
-            G = rng.uniform(-1e-3, 1e-3, (3, 3))    # round-off floor: 1e-18 m / (1e-3 h)
-            eps, W = 0.5 * (G + G.T), 0.5 * (G - G.T)
-            Q = expm_skew(W)
-            impose(lmp, grains, N, Q @ (np.eye(3) + eps), Q)
-            lmp.command("run 0 post no")
-            n = lmp.extract_global("nlocal")
-            ids = lmp.numpy.extract_atom("id")[:n]
-            f = lmp.numpy.extract_atom("f")[:n]
-            t = lmp.numpy.extract_atom("torque")[:n]
-            s = lmp.numpy.extract_compute("gs", 1, 2)[:n]
-            sig = np.einsum("ijkl,kl->ij", Cm, eps)
-            # typical bond force: the larger of the spring and the total facet force
-            fbond = max(np.abs(sig).max(), E_R * np.abs(eps).max()) * np.mean(grains.volume) ** (2 / 3)
-            size = np.mean(grains.volume) ** (1 / 3)
-            worst_f = worst_t = worst_s = 0.0
-            for k in range(n):
-                g = int(ids[k])
-                if g not in interior:
-                    continue
-                worst_f = max(worst_f, np.linalg.norm(f[k]))
-                want = sig.copy()
-                torque = np.zeros(3)
-                V = grains.volume[grains.index[g]]
-                for (area, _, nrm), h in faces[g]:
-                    want += area * h / (2 * V) * 0.5 * (np.outer(sig @ nrm, eps @ nrm) +
-                                                         np.outer(eps @ nrm, sig @ nrm))
-                    # the facet force acts half a jump (eps h n / 2) from the facet centroid
-                    torque += 0.5 * h * area * np.cross(eps @ nrm, sig @ nrm)
-                worst_t = max(worst_t, np.linalg.norm(t[k] - Q @ torque))
-                sv = s[k]
-                S = np.array([[sv[0], sv[3], sv[4]], [sv[3], sv[1], sv[5]], [sv[4], sv[5], sv[2]]])
-                worst_s = max(worst_s, np.abs(Q.T @ S @ Q - want).max())
-            lmp.close()
-            assert worst_f < 1e-10 * fbond, (E_R, deg, worst_f / fbond)
-            assert worst_t < 1e-10 * fbond * size, (E_R, deg)
-            assert worst_s < 1e-10 * np.abs(sig).max(), (E_R, deg, worst_s / np.abs(sig).max())
+            checked, ef, et, es = affine_patch_errors(tmp_path, box, grains, interior, E_R, deg,
+                                                      force, rng)
+            assert checked > 500
+            assert ef < 1e-10, (E_R, deg, ef)
+            assert et < 1e-10, (E_R, deg, et)
+            assert es < 1e-10, (E_R, deg, es)
 
 
 @pytest.mark.parametrize("consts,message", [

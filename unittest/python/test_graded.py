@@ -9,8 +9,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from ldemtest import VORONOI, Grains, expm_skew, run_voronoi
-from test_fictitious import PL, fix_line, impose, open_lammps, ti_stiffness
+from ldemtest import VORONOI, Grains, run_voronoi
+from test_fictitious import PL, affine_patch_errors
 
 # a 50 mm cube graded towards the centre of its top face (a point load): s0 within
 # 10 mm, growing by 1.25 per grain up to 3 s0; 1500 grains fix s0 (about 1.9 mm)
@@ -56,55 +56,17 @@ def test_patch_test_graded(graded, tmp_path, force):
     whole specimen would be 9 times too loose on the finest grains."""
     path, s0 = graded
     grains = Grains(path)
-    N_ = grains.nuclei()
     interior = set(grains.ids[grains.interior()])
     rng = np.random.default_rng(8)
-    faces = {g: [(grains.facet(grains.index[g], fi), h) for fi, (_, h, _) in
-                 enumerate(grains.faces[grains.index[g]])] for g in interior}
     for E_R, deg in ((PL["E1"], 30), (PL["E2"], 90)):
-        th = np.radians(deg)
-        axis = np.array([np.sin(th), 0.0, np.cos(th)])
-        lmp = open_lammps(tmp_path, path, E_R, fix_line(PL, axis, f"force {force}"))
-        Cm = ti_stiffness(**PL, a=axis)
-        G = rng.uniform(-1e-3, 1e-3, (3, 3))
-        eps, W = 0.5 * (G + G.T), 0.5 * (G - G.T)
-        Q = expm_skew(W)
-        impose(lmp, grains, N_, Q @ (np.eye(3) + eps), Q)
-        lmp.command("run 0 post no")
-        n = lmp.extract_global("nlocal")
-        ids = lmp.numpy.extract_atom("id")[:n]
-        f = lmp.numpy.extract_atom("f")[:n]
-        t = lmp.numpy.extract_atom("torque")[:n]
-        s = lmp.numpy.extract_compute("gs", 1, 2)[:n]
-        sig = np.einsum("ijkl,kl->ij", Cm, eps)
-        stress = max(np.abs(sig).max(), E_R * np.abs(eps).max())
-        worst_f = worst_t = worst_s = 0.0
-        checked = 0
-        for k in range(n):
-            g = int(ids[k])
-            if g not in interior:
-                continue
-            checked += 1
-            V = grains.volume[grains.index[g]]
-            fbond, size = stress * V ** (2 / 3), V ** (1 / 3)
-            worst_f = max(worst_f, np.linalg.norm(f[k]) / fbond)
-            want = sig.copy()
-            torque = np.zeros(3)
-            for (area, _, nrm), h in faces[g]:
-                want += area * h / (2 * V) * 0.5 * (np.outer(sig @ nrm, eps @ nrm) +
-                                                     np.outer(eps @ nrm, sig @ nrm))
-                torque += 0.5 * h * area * np.cross(eps @ nrm, sig @ nrm)
-            worst_t = max(worst_t, np.linalg.norm(t[k] - Q @ torque) / (fbond * size))
-            sv = s[k]
-            S = np.array([[sv[0], sv[3], sv[4]], [sv[3], sv[1], sv[5]], [sv[4], sv[5], sv[2]]])
-            worst_s = max(worst_s, np.abs(Q.T @ S @ Q - want).max())
-        lmp.close()
+        checked, ef, et, es = affine_patch_errors(tmp_path, path, grains, interior, E_R, deg,
+                                                  force, rng, per_grain=True)
         print(f"{force} E_R {E_R:.3g} {deg} deg: {checked} interior grains, max |f| / f_bond "
-              f"{worst_f:.2e}, torque {worst_t:.2e}, stress error {worst_s / np.abs(sig).max():.2e}")
+              f"{ef:.2e}, torque {et:.2e}, stress error {es:.2e}")
         assert checked > 500
-        assert worst_f < 1e-10, (E_R, deg, worst_f)
-        assert worst_t < 1e-10, (E_R, deg, worst_t)
-        assert worst_s < 1e-10 * np.abs(sig).max(), (E_R, deg, worst_s / np.abs(sig).max())
+        assert ef < 1e-10, (E_R, deg, ef)
+        assert et < 1e-10, (E_R, deg, et)
+        assert es < 1e-10, (E_R, deg, es)
 
 
 @pytest.mark.parametrize("args,message", [
