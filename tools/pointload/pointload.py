@@ -468,7 +468,8 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
     zones = (("err", keep & (r > 2 * d)), ("err_beyond_10mm", keep & (r > 0.010)),
              ("err_beyond_20mm", keep & (r > 0.020)))
     pts = np.column_stack([x[keep], y[keep], z[keep]])
-    s3 = {n: sigma3(fem_at(fem_cached(out, theta, n), pts)) for n in meshes}
+    fems = {n: fem_cached(out, theta, n) for n in meshes}
+    s3 = {n: sigma3(fem_at(fems[n], pts)) for n in meshes}
     ref = s3[meshes[-1]]
     res = []
     for n in meshes[:-1]:
@@ -476,8 +477,7 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
         for name, m in zones:
             m = m[keep]
             e[name] = float(np.sqrt(np.sum((s3[n][m] - ref[m]) ** 2) / np.sum(ref[m] ** 2)))
-        e.update(theta=theta, mesh=n, against=meshes[-1],
-                 fem_time=fem_cached(out, theta, n)["fem_time"])
+        e.update(theta=theta, mesh=n, against=meshes[-1], fem_time=fems[n]["fem_time"])
         print(json.dumps(e), flush=True)
         res.append(e)
     return res

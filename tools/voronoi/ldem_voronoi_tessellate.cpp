@@ -128,59 +128,60 @@ class FastCell {
     return std::sqrt(r2);
   }
 
+  /* the cell as tetrahedra (o, a, b, c) from its vertex mean o, one per triangle of
+     each face's fan; fn(o, a, b, c, vol) gets the corners relative to o.  Returns o. */
+  template <class F> Vec3 for_each_tetrahedron(F &&fn) const
+  {
+    Vec3 o = Vec3::Zero();
+    for (const Vec3 &p : v) o += p;
+    o /= v.size();
+    for (int f = 0; f < nfaces(); f++) {
+      const int b = beg[f], m = beg[f + 1] - b;
+      const Vec3 a = v[idx[b]] - o;
+      for (int k = 1; k + 1 < m; k++) {
+        const Vec3 bb = v[idx[b + k]] - o, cc = v[idx[b + k + 1]] - o;
+        fn(o, a, bb, cc, a.dot(bb.cross(cc)) / 6.0);
+      }
+    }
+    return o;
+  }
+
   void volume_centroid(double &V, Vec3 &c) const
   {
     V = 0.0;
     c.setZero();
     if (v.empty()) return;
-    Vec3 o = Vec3::Zero();
-    for (const Vec3 &p : v) o += p;
-    o /= v.size();
     Vec3 S1 = Vec3::Zero();
-    for (int f = 0; f < nfaces(); f++) {
-      const int b = beg[f], m = beg[f + 1] - b;
-      const Vec3 a = v[idx[b]] - o;
-      for (int k = 1; k + 1 < m; k++) {
-        const Vec3 bb = v[idx[b + k]] - o, cc = v[idx[b + k + 1]] - o;
-        const double vol = a.dot(bb.cross(cc)) / 6.0;
-        V += vol;
-        S1 += vol * (a + bb + cc) / 4.0;
-      }
-    }
+    const Vec3 o = for_each_tetrahedron([&](const Vec3 &, const Vec3 &a, const Vec3 &bb,
+                                            const Vec3 &cc, double vol) {
+      V += vol;
+      S1 += vol * (a + bb + cc) / 4.0;
+    });
     c = V > 0.0 ? Vec3(o + S1 / V) : o;
   }
 
-  /* the centroid weighted by g.lloyd_weight: the tetrahedra (o, fan triangle)
-     from the vertex mean o, as volume_centroid, each with the symmetric
-     4-point degree-2 rule (points b (p0+p1+p2+p3) + (a-b) p_k, weights V/4),
-     which is exact when the weight is linear over the tetrahedron.  A cell
-     has ~50 such tetrahedra, so the weight varies by a few per cent over
-     one of them even in a steep grading. */
+  /* the centroid weighted by g.lloyd_weight: the tetrahedra of for_each_tetrahedron,
+     each with the symmetric 4-point degree-2 rule (points b (p0+p1+p2+p3) + (a-b) p_k,
+     weights V/4), which is exact when the weight is linear over the tetrahedron.  A
+     cell has ~50 such tetrahedra, so the weight varies by a few per cent over one of
+     them even in a steep grading. */
   void weighted_centroid(const Grading &g, double &M, Vec3 &c) const
   {
     M = 0.0;
     c.setZero();
     if (v.empty()) return;
-    Vec3 o = Vec3::Zero();
-    for (const Vec3 &p : v) o += p;
-    o /= v.size();
     const double qa = 0.5854101966249685, qb = 0.1381966011250105;    // (5 +- 3 sqrt5)/20, (5 - sqrt5)/20
     Vec3 S1 = Vec3::Zero();
-    for (int f = 0; f < nfaces(); f++) {
-      const int b = beg[f], m = beg[f + 1] - b;
-      const Vec3 a = v[idx[b]] - o;
-      for (int k = 1; k + 1 < m; k++) {
-        const Vec3 bb = v[idx[b + k]] - o, cc = v[idx[b + k + 1]] - o;
-        const double vol = a.dot(bb.cross(cc)) / 6.0;
-        const Vec3 sum = qb * (a + bb + cc);    // + qb * 0 for the apex o
-        const Vec3 q[4] = {sum, sum + (qa - qb) * a, sum + (qa - qb) * bb, sum + (qa - qb) * cc};
-        for (const Vec3 &x : q) {
-          const double w = 0.25 * vol * g.lloyd_weight(o + x);
-          M += w;
-          S1 += w * x;
-        }
+    const Vec3 o = for_each_tetrahedron([&](const Vec3 &apex, const Vec3 &a, const Vec3 &bb,
+                                            const Vec3 &cc, double vol) {
+      const Vec3 sum = qb * (a + bb + cc);    // + qb * 0 for the apex o
+      const Vec3 q[4] = {sum, sum + (qa - qb) * a, sum + (qa - qb) * bb, sum + (qa - qb) * cc};
+      for (const Vec3 &x : q) {
+        const double w = 0.25 * vol * g.lloyd_weight(apex + x);
+        M += w;
+        S1 += w * x;
       }
-    }
+    });
     c = M > 0.0 ? Vec3(o + S1 / M) : o;
   }
 

@@ -13,6 +13,15 @@ VORONOI = os.environ.get("LDEM_VORONOI", "ldem-voronoi")
 ROOT = os.environ.get("LDEM_ROOT", os.path.dirname(os.path.dirname(os.path.dirname(
     os.path.abspath(__file__)))))
 
+# the head of an input for the small cube lattices of the tests (cube_lattice, a = 0.01 m)
+LATTICE_HEAD = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.05
+special_bonds lj 0 1 1 coul 0 1 1
+"""
+
 READ_DATA = ("read_data {file} fix LDEM_GRAINS NULL Grains "
              "fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces "
              'fix LDEM_GRAINS records "Bond Records"')

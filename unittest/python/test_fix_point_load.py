@@ -12,13 +12,7 @@ import ldemtest
 from ldemtest import cube_lattice, run_lammps
 
 A = 0.01
-HEAD = """units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify cutoff 0.05
-special_bonds lj 0 1 1 coul 0 1 1
-"""
+HEAD = ldemtest.LATTICE_HEAD
 # grain 14 of a 3 x 3 x 2 lattice is the centre of the top layer (centre at 1.5 a, 1.5 a,
 # 1.5 a, top face at z = 2 a); the point is on its top face, off its centre
 F = (200.0, -100.0, -1000.0)

@@ -15,13 +15,7 @@ import pytest
 import ldemtest
 from ldemtest import cube_lattice, run_lammps
 
-HEAD = """units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify cutoff 0.05
-special_bonds lj 0 1 1 coul 0 1 1
-"""
+HEAD = ldemtest.LATTICE_HEAD
 A = 0.01                     # cube edge (m): facet area 1e-4 m2, h = 0.01 m
 E_R = 50e9
 SIGMA_T, COH, PHI = 10e6, 30e6, 30.0

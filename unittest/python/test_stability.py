@@ -10,13 +10,7 @@ A = 0.01
 
 
 def script(factor, steps=3000):
-    return f"""units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify cutoff 0.05
-special_bonds lj 0 1 1 coul 0 1 1
-{ldemtest.READ_DATA.format(file="lat.data")}
+    return ldemtest.LATTICE_HEAD + f"""{ldemtest.READ_DATA.format(file="lat.data")}
 bond_style rbsn/aniso
 bond_coeff * 68.3e9
 fix fs all fictitious-stress 54.4e9 68.3e9 17.1e9 0.2 0.3
