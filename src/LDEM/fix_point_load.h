@@ -41,10 +41,8 @@ class FixPointLoad : public Fix {
   tagint grain;         // the grain that carries it (0: not chosen yet)
   double pbody[3];      // the point in that grain's body frame
   double depth;         // how far inside the grain the point lies (negative: outside, m)
-  double now[4];        // the point now (lab frame) and the work done, gathered on demand
+  double now[4];        // the point now (lab frame) and 1 from its owner, gathered on demand
   int now_flag;
-  double work;          // accumulated work of the force on the point's displacement
-  double plast[3];      // the point at the last force evaluation (owner rank)
   class AtomVecGrain *avec;
   void choose_grain();
   void gather();
