@@ -35,7 +35,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # ---- LDEM geometry and constitutive kernels (no LAMMPS dependency) -------------------
 # Shared by the LAMMPS styles, the pre-processor and the unit tests.
 set(LDEM_DIR ${PROJECT_SOURCE_DIR}/src/LDEM)
-set(LDEM_CORE_SOURCES ${LDEM_DIR}/ldem_polyhedron.cpp ${LDEM_DIR}/ldem_split.cpp)
+set(LDEM_CORE_SOURCES ${LDEM_DIR}/ldem_polyhedron.cpp ${LDEM_DIR}/ldem_split.cpp
+                      ${LDEM_DIR}/ldem_estimator.cpp)
 add_library(ldem_core STATIC ${LDEM_CORE_SOURCES})
 target_include_directories(ldem_core PUBLIC ${LDEM_DIR})
 target_link_libraries(ldem_core PUBLIC Eigen3::Eigen)

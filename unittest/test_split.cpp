@@ -362,3 +362,46 @@ TEST(BondRecord, SplitFacetPartsCarryTheWholeForce)
     }
   }
 }
+
+TEST(BondRecord, EstimatorWeightsFollowTheEnds)
+{
+  // the weight vectors of fix fictitious-stress (symmetric form) are body-frame vectors of
+  // their end: a new frame turns them with it, swapped ends swap them, a split facet and a
+  // split child's end drop them
+  Bond bd;
+  GrainState A, B;
+  deform(bd, Vec3(2e-5, -1e-5, 3e-5), Vec3(2e-5, -3e-5, 1e-5), A, B);
+  double rec[REC_SIZE], Q[9], o[3], rq[4];
+  for (int k = 0; k < REC_SIZE; k++) rec[k] = bd.rec[k];
+  const double ga[3] = {1.0, -2.0, 0.5}, gb[3] = {-0.3, 0.7, 2.0};
+  for (int k = 0; k < 3; k++) {
+    rec[REC_GA + k] = ga[k];
+    rec[REC_GB + k] = gb[k];
+  }
+  rec[REC_GOKA] = 1.0;
+  rec[REC_GOKB] = 0.0;
+  GrainState A2 = A;
+  new_frame(A, Vec3(0.0012, -0.0008, 0.0005), rot(Vec3(0.9, -0.4, 0.3)), A2, Q, o, rq);
+  record::change_frame(rec, record::END_A, Q, o, rq);
+  for (int k = 0; k < 3; k++) {
+    EXPECT_NEAR(rec[REC_GA + k], Q[3 * k] * ga[0] + Q[3 * k + 1] * ga[1] + Q[3 * k + 2] * ga[2],
+                1e-15);
+    EXPECT_EQ(rec[REC_GB + k], gb[k]);
+  }
+  double turned[3] = {rec[REC_GA], rec[REC_GA + 1], rec[REC_GA + 2]};
+  record::swap_ends(rec);
+  for (int k = 0; k < 3; k++) {
+    EXPECT_EQ(rec[REC_GA + k], gb[k]);
+    EXPECT_EQ(rec[REC_GB + k], turned[k]);
+  }
+  EXPECT_EQ(rec[REC_GOKA], 0.0);
+  EXPECT_EQ(rec[REC_GOKB], 1.0);
+  record::drop_weights(rec, record::END_B);
+  EXPECT_EQ(rec[REC_GOKB], 0.0);
+  rec[REC_GOKA] = rec[REC_GOKB] = 1.0;
+  const double dc[3] = {0.0, 0.0, 0.0}, S[9] = {1e-8, 0, 0, 0, 1e-8, 0, 0, 0, 0};
+  double part[REC_SIZE];
+  record::split_part(rec, record::END_A, 0.5, dc, S, part);
+  EXPECT_EQ(part[REC_GOKA], 0.0);
+  EXPECT_EQ(part[REC_GOKB], 0.0);
+}

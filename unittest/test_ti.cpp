@@ -153,3 +153,21 @@ TEST(TIElasticity, AcousticTractionMatchesStressOfRankOneGradient)
     }
   }
 }
+
+TEST(TIElasticity, SmallestKelvinEigenvalue)
+{
+  // against the eigenvalues of the Mandel (Kelvin) matrix: Voigt with sqrt2 on the
+  // normal-shear blocks and 2 on the shear-shear block (engineering shear)
+  const TIConstants STRONG = {10e9, 100e9, 5e9, 0.1, 0.3};
+  for (const TIConstants &c : {PL, ASAN, STRONG}) {
+    Eigen::Matrix<double, 6, 6> M = voigt_stiffness(c);
+    for (int i = 0; i < 6; i++)
+      for (int j = 0; j < 6; j++) M(i, j) *= (i < 3 ? 1.0 : std::sqrt(2.0)) * (j < 3 ? 1.0 : std::sqrt(2.0));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(M);
+    EXPECT_NEAR(ti_min_eigenvalue(ti_stiffness(c)), es.eigenvalues()(0),
+                1e-9 * es.eigenvalues()(5));
+  }
+  // independent numbers (GPa; numpy on the 9 x 9 tensor): 2 G12 for Asan gneiss
+  EXPECT_NEAR(ti_min_eigenvalue(ti_stiffness(ASAN)) / 1e9, 34.2, 1e-9);
+  EXPECT_NEAR(ti_min_eigenvalue(ti_stiffness(STRONG)) / 1e9, 9.79, 5e-3);
+}

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Cost of fix fictitious-stress per step over plain rbsn/aniso: two runs on the same
 grains, alternated and repeated (noisy machine): plain bonds, bonds + fix
-fictitious-stress (averaged facet force), and bonds + the fix with the compact facet force.  Reports LAMMPS' Bond and Modify times per step.  A scene without the
+fictitious-stress (the symmetric form, the default), with the averaged facet force, and
+with the compact facet force.  Reports LAMMPS' Bond and Modify times per step.  A scene without the
 fix runs no fictitious-stress code at all (the bond style has none).  Not a test.
 
     bench/rbsn/fictitious_overhead.py --build build [--grains 10000] [--steps 1000]
@@ -29,6 +30,7 @@ run {args.steps}
 """
 FIX = "fix fs {group} fictitious-stress 30e9 70e9 20e9 0.2 0.3 axis 0 0 1"
 cases = {"rbsn/aniso only": "", "+ fictitious-stress": FIX.format(group="all"),
+         "+ fictitious-stress force average": FIX.format(group="all") + " force average",
          "+ fictitious-stress force compact": FIX.format(group="all") + " force compact"}
 
 

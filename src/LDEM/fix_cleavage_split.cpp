@@ -609,6 +609,7 @@ void FixCleavageSplit::split_grains()
   // transform a record of a bond of parent s (at end endP) for child c
   auto to_child = [&](const Split &s, double *rec, int endP, int c) {
     record::change_frame(rec, endP, s.Q[c], s.o[c], s.rq[c]);
+    record::drop_weights(rec, endP);
     // the new ID is larger than any other: a partner with a smaller ID than the new
     // grain becomes end A where the parent was A
     if (c == 1 && endP == record::END_A) record::swap_ends(rec);
@@ -746,6 +747,7 @@ void FixCleavageSplit::split_grains()
                        xa, xb, Rc[0], Rc[1], qc[0], qc[1], rec.data());
       rec[REC_STATE] = p.mode;
       rec[REC_KW] = kc_cap / bond->contact[btype].kc;
+      rec[REC_GOKA] = rec[REC_GOKB] = 0.0;    // a new facet: no estimator weights
       const double *S = s.d + D_STRESS;
       const double sig[9] = {S[0], S[3], S[4], S[3], S[1], S[5], S[4], S[5], S[2]};
       double tr[3], tl[3];

@@ -17,34 +17,50 @@
 #include "neighbor.h"
 #include "update.h"
 
+#include "atom_vec_grain.h"
+#include "ldem_estimator.h"
 #include "ldem_rbsn.h"
 #include "ldem_record.h"
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-// per grain: the estimator sums S (9) and M (9), and the number of broken bonds
+// per grain: the least-squares sums S (9) and M (9), the number of broken bonds; for the
+// symmetric form also the weighted sum sum u (x) g (9) and the number of bonds without
+// valid weights (a split facet, a partner outside the group)
 static constexpr int ACC_BROKEN = 18, NACC = 19;
+// symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
+// weights (a split facet, a partner outside the group); pass 2, only for grains that
+// have either, the least-squares sums S (9) and M (9)
+static constexpr int SYM_SG = 0, SYM_BROKEN = 9, SYM_BAD = 10, NSYM1 = 11, SYM_S = 11,
+                     NACC_SYM = 29;
 // facet-force forms (fix argument 'force')
-enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2 };
+enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2, FORCE_SYMMETRIC = 3 };
+// per grain, symmetric form: T (9) and the estimator used
+static constexpr int TS_MODE = 9, NTS = 10;
+enum { EST_NONE = 0, EST_SHARED = 1, EST_LSQ = 2 };
 // per grain, compact form: lab-frame G (9), lab-frame axis (3), has-estimate flag (1)
 static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
      axis ax ay az           isotropy-plane normal for all grains (lab frame)
-     force average|compact|lever   facet force from the two grains' stresses
+     force symmetric|average|compact|lever   estimator and force form (default symmetric)
      cond C                  largest condition number of a grain's estimator
      cond/broken C           the same for a grain with broken bonds (default 25)
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE), condmax(1e8), condbroken(25.0), nmax(0),
-    acc(nullptr), sf(nullptr), gl(nullptr), nskipped(0), avec(nullptr), bond(nullptr)
+    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_SYMMETRIC), fauto(1), fmode_used(-1),
+    condmax(1e8), condbroken(25.0),
+    nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
+    nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), wstats{0, 0, 0, 0}, avec(nullptr),
+    bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -83,7 +99,12 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       iarg += 4;
     } else if (strcmp(arg[iarg], "force") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress force", error);
-      if (strcmp(arg[iarg + 1], "average") == 0)
+      fauto = 0;
+      if (strcmp(arg[iarg + 1], "auto") == 0)
+        fauto = 1;
+      else if (strcmp(arg[iarg + 1], "symmetric") == 0)
+        fmode = FORCE_SYMMETRIC;
+      else if (strcmp(arg[iarg + 1], "average") == 0)
         fmode = FORCE_AVERAGE;
       else if (strcmp(arg[iarg + 1], "compact") == 0)
         fmode = FORCE_COMPACT;
@@ -91,7 +112,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
         fmode = FORCE_LEVER;
       else
         error->all(FLERR,
-                   "Fix fictitious-stress force must be 'average', 'compact' or 'lever', not {}",
+                   "Fix fictitious-stress force must be 'auto', 'symmetric', 'average', "
+                   "'compact' or 'lever', not {}",
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "cond") == 0) {
@@ -109,13 +131,20 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       error->all(FLERR, "Unknown fix fictitious-stress keyword {}", arg[iarg]);
   }
 
+  // the scalar is the fictitious strain energy (fix_modify energy yes adds it to pe); the
+  // vector: grains without an estimate, grains with the least-squares estimate
   scalar_flag = 1;
-  extscalar = 0;
+  extscalar = 1;
+  energy_global_flag = 1;
+  vector_flag = 1;
+  size_vector = 2;
+  extvector = 0;
   global_freq = 1;
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
-  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : 6;
-  comm_reverse = NACC;
+  // the largest of the forms (the form is settled in init(); packs send what it needs)
+  comm_forward = MAX(6 + NGL, NTS + 6);
+  comm_reverse = NACC_SYM;
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
     error->warning(FLERR,
@@ -131,6 +160,8 @@ FixFictitiousStress::~FixFictitiousStress()
   memory->destroy(acc);
   memory->destroy(sf);
   memory->destroy(gl);
+  memory->destroy(ts);
+  memory->destroy(wbuf);
 }
 
 int FixFictitiousStress::setmask()
@@ -166,7 +197,41 @@ void FixFictitiousStress::init()
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
   if (bond->fracture_on) bond->defer_groupbit = groupbit;
-  if (comm->me == 0) {
+  // force auto: the symmetric form for elastic scenes; with fracture the averaged one,
+  // which stays patch-exact on damaged grains (the symmetric form's fallback for them is
+  // not; doc/fictitious_stress.md 7)
+  if (fauto) fmode = bond->fracture_on ? FORCE_AVERAGE : FORCE_SYMMETRIC;
+  if (fmode != fmode_used) {
+    // a later run may settle on another form: the per-grain arrays are sized for it
+    memory->destroy(acc);
+    memory->destroy(sf);
+    memory->destroy(gl);
+    memory->destroy(ts);
+    nmax = 0;
+    fmode_used = fmode;
+  }
+  nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
+  if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on)
+    error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
+                   "with broken facets use the least-squares estimator, whose forces are not in "
+                   "equilibrium under uniform stress; this lowers the strength (Asan gneiss "
+                   "UCS at beta = 0: 80 instead of 167 MPa). Use force average (the default "
+                   "with fracture) for strength");
+  if (comm->me == 0 && fmode == FORCE_SYMMETRIC) {
+    // the total stiffness is lattice (E_R) + fictitious (C - E_R I): positive definite if
+    // E_R <= lambda_min(C); above, the fictitious part is negative for some strains and
+    // the lattice must outweigh it also for the modes the estimator sees amplified
+    const double lmin = ti_min_eigenvalue(C);
+    if (E_R > 2.0 * lmin)
+      error->warning(FLERR,
+                     "Fix fictitious-stress: E_R = {:.4g} is more than twice the smallest "
+                     "eigenvalue {:.4g} of the stiffness of E1 {:.4g} E2 {:.4g} G12 {:.4g} nu12 "
+                     "{:.4g} nu23 {:.4g}: C - E_R I is negative for some strains by more than "
+                     "half of E_R, and the total stiffness may be indefinite (an undamped run "
+                     "then grows exponentially at any time step). E_R <= {:.4g} keeps it "
+                     "positive definite for sure, E_R <= {:.4g} did in every test",
+                     E_R, lmin, ti.E1, ti.E2, ti.G12, ti.nu12, ti.nu23, lmin, 2.0 * lmin);
+  } else if (comm->me == 0) {
     const double Mmax = ti_max_longitudinal(C);
     if (E_R < 0.25 * Mmax)
       error->warning(FLERR,
@@ -193,14 +258,22 @@ void FixFictitiousStress::grow()
     memory->destroy(acc);
     memory->destroy(sf);
     memory->destroy(gl);
-    memory->create(acc, nmax, NACC, "fictitious-stress:acc");
+    memory->destroy(ts);
+    memory->create(acc, nmax, nacc, "fictitious-stress:acc");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
+    if (fmode == FORCE_SYMMETRIC) memory->create(ts, nmax, NTS, "fictitious-stress:ts");
   }
 }
 
 void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
 {
+  // weights of bonds made since the last run (a fresh data file; the bond records exist
+  // from the setup force evaluation on)
+  if (fmode == FORCE_SYMMETRIC) {
+    bond->ensure_records();
+    setup_weights();
+  }
   pre_reverse(eflag, vflag);
 }
 
@@ -208,8 +281,20 @@ void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
 {
   v_init(vflag);
   bond->ensure_records();
-  compute_strain_and_stress();
   const int newton = force->newton_bond;
+  if (fmode == FORCE_SYMMETRIC) {
+    compute_symmetric();
+    const int v = vflag_global;
+    if (bond->fracture_on) {
+      if (v) newton ? apply_symmetric<1, 1, 1>() : apply_symmetric<0, 1, 1>();
+      else newton ? apply_symmetric<1, 0, 1>() : apply_symmetric<0, 0, 1>();
+    } else {
+      if (v) newton ? apply_symmetric<1, 1, 0>() : apply_symmetric<0, 1, 0>();
+      else newton ? apply_symmetric<1, 0, 0>() : apply_symmetric<0, 0, 0>();
+    }
+    return;
+  }
+  compute_strain_and_stress();
   if (bond->fracture_on) dispatch<1>(newton, vflag_global);
   else dispatch<0>(newton, vflag_global);
 }
@@ -233,6 +318,44 @@ template <int MODE, int FRAC> void FixFictitiousStress::dispatch_mode(int newton
 }
 
 /* ----------------------------------------------------------------------
+   M^-1 of a grain's least-squares estimator by cofactors, if its Frobenius
+   condition number (an upper bound of the 2-norm one) is below cmax
+------------------------------------------------------------------------- */
+
+static bool lsq_inverse(const double *M, double cmax, double *Mi)
+{
+  Mi[0] = M[4] * M[8] - M[5] * M[7];
+  Mi[1] = M[2] * M[7] - M[1] * M[8];
+  Mi[2] = M[1] * M[5] - M[2] * M[4];
+  Mi[3] = M[5] * M[6] - M[3] * M[8];
+  Mi[4] = M[0] * M[8] - M[2] * M[6];
+  Mi[5] = M[2] * M[3] - M[0] * M[5];
+  Mi[6] = M[3] * M[7] - M[4] * M[6];
+  Mi[7] = M[1] * M[6] - M[0] * M[7];
+  Mi[8] = M[0] * M[4] - M[1] * M[3];
+  const double det = M[0] * Mi[0] + M[1] * Mi[3] + M[2] * Mi[6];
+  double nM = 0.0, nMi = 0.0;
+  for (int k = 0; k < 9; k++) {
+    nM += M[k] * M[k];
+    nMi += Mi[k] * Mi[k];
+  }
+  if (!(det > 0.0) || nM * nMi > cmax * cmax * det * det) return false;
+  const double idet = 1.0 / det;
+  for (int k = 0; k < 9; k++) Mi[k] *= idet;
+  return true;
+}
+
+// the least-squares sums of one bond end: S += w u (x) d0, M += w d0 (x) d0
+static inline void lsq_tally(double *s, double w, const double *u, const double *d0)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) {
+      s[3 * p + q] += w * u[p] * d0[q];
+      s[9 + 3 * p + q] += w * d0[p] * d0[q];
+    }
+}
+
+/* ----------------------------------------------------------------------
    strain estimate per grain (corotational least squares on nucleus
    displacements, in the grain's body frame) and its fictitious stress
 ------------------------------------------------------------------------- */
@@ -253,7 +376,7 @@ void FixFictitiousStress::compute_strain_and_stress()
   const int frac = bond->fracture_on;
 
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < NACC; k++) acc[i][k] = 0.0;
+    for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
 
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
@@ -281,12 +404,7 @@ void FixFictitiousStress::compute_strain_and_stress()
         d0[k] = h * rec[REC_N + k];
         u[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - d0[k];
       }
-      double *s = acc[a];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++) {
-          s[3 * p + q] += w * u[p] * d0[q];
-          s[9 + 3 * p + q] += w * d0[p] * d0[q];
-        }
+      lsq_tally(acc[a], w, u, d0);
     }
     if (newton || b < nlocal) {
       // B's frame: reference offset -h n_B, current -R_B^T D
@@ -296,51 +414,29 @@ void FixFictitiousStress::compute_strain_and_stress()
         d0[k] = -h * rec[REC_NB + k];
         u[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) - d0[k];
       }
-      double *s = acc[b];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++) {
-          s[3 * p + q] += w * u[p] * d0[q];
-          s[9 + 3 * p + q] += w * d0[p] * d0[q];
-        }
+      lsq_tally(acc[b], w, u, d0);
     }
   }
   if (newton) {
-    comm->reverse_comm(this);    // acc: NACC values per grain
+    comm->reverse_comm(this);    // acc: nacc values per grain
   }
 
   bigint skipped = 0;
+  elocal = 0.0;
   const int compact = fmode == FORCE_COMPACT;
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
     if (compact) gl[i][GL_OK] = 0.0;
     if (!(atom->mask[i] & groupbit)) continue;
-    // M^-1 by cofactors; Frobenius condition number (an upper bound of the 2-norm one)
-    const double *S = acc[i], *M = acc[i] + 9;
-    double Mi[9];
-    Mi[0] = M[4] * M[8] - M[5] * M[7];
-    Mi[1] = M[2] * M[7] - M[1] * M[8];
-    Mi[2] = M[1] * M[5] - M[2] * M[4];
-    Mi[3] = M[5] * M[6] - M[3] * M[8];
-    Mi[4] = M[0] * M[8] - M[2] * M[6];
-    Mi[5] = M[2] * M[3] - M[0] * M[5];
-    Mi[6] = M[3] * M[7] - M[4] * M[6];
-    Mi[7] = M[1] * M[6] - M[0] * M[7];
-    Mi[8] = M[0] * M[4] - M[1] * M[3];
-    const double det = M[0] * Mi[0] + M[1] * Mi[3] + M[2] * Mi[6];
-    double nM = 0.0, nMi = 0.0;
-    for (int k = 0; k < 9; k++) {
-      nM += M[k] * M[k];
-      nMi += Mi[k] * Mi[k];
-    }
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
+    const double *S = acc[i];
     const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
-    if (!(det > 0.0) || nM * nMi > cmax * cmax * det * det) {
+    double Mi[9];
+    if (!lsq_inverse(acc[i] + 9, cmax, Mi)) {
       skipped++;
       continue;
     }
-    const double idet = 1.0 / det;
-    for (int k = 0; k < 9; k++) Mi[k] *= idet;
     double G[9];
     for (int p = 0; p < 3; p++)
       for (int q = 0; q < 3; q++)
@@ -349,6 +445,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     for (int p = 0; p < 3; p++)
       for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
     ti_stress(C, avec->axis[i], e, E_R, s);
+    for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * s[k];
     // to the lab frame: R s R^T
     const double *R = rot[i];
     double sl[9];
@@ -369,6 +466,439 @@ void FixFictitiousStress::compute_strain_and_stress()
   }
   MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   comm->forward_comm(this);    // sf: 6 values per grain (+ gl: 13 with force compact)
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, once per new set of bonds: every grain computes the
+   estimator weights of its facets from its own polyhedron
+   (LDEM::estimator_weights, body frame) and hands each to the bond record
+   of that facet, wherever the record is stored (one face slot per round of
+   forward communication, as the bond style stores its records).
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::setup_weights()
+{
+  auto hist = bond->history();
+  int pending = 0;
+  {
+    double **bondstore = hist->bondstore;
+    int **bondlist = neighbor->bondlist;
+    for (int n = 0; n < neighbor->nbondlist && !pending; n++)
+      if (bondlist[n][2] > 0 &&
+          (bondstore[n][REC_GOKA] < 0.0 || bondstore[n][REC_GOKB] < 0.0))
+        pending = 1;
+  }
+  int any = 0;
+  MPI_Allreduce(&pending, &any, 1, MPI_INT, MPI_MAX, world);
+  if (!any) return;
+
+  hist->pre_exchange();    // the working copy of the records back to the atoms
+  const int nlocal = atom->nlocal;
+  tagint *tag = atom->tag;
+  std::vector<EstimatorWeights> W(nlocal);
+  bigint st[4] = {0, 0, 0, 0};
+  double resid = 0.0;
+  int nfmax = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const auto &sh = avec->shape[i];
+    W[i] = estimator_weights(sh.poly, sh.h);
+    nfmax = MAX(nfmax, (int) sh.poly.faces.size());
+    if (!(atom->mask[i] & groupbit)) continue;
+    st[0]++;
+    if (!W[i].ok) st[1]++;
+    st[2] += W[i].shared;
+    st[3] += W[i].one_sided;
+    if (W[i].ok) resid = MAX(resid, W[i].residual);
+  }
+  MPI_Allreduce(st, wstats, 4, MPI_LMP_BIGINT, MPI_SUM, world);
+  double resid_all = 0.0;
+  MPI_Allreduce(&resid, &resid_all, 1, MPI_DOUBLE, MPI_MAX, world);
+  int nf_all = 0;
+  MPI_Allreduce(&nfmax, &nf_all, 1, MPI_INT, MPI_MAX, world);
+  if (resid_all > 1e-8)
+    error->all(FLERR, "Fix fictitious-stress: a grain's estimator weights are not exact for "
+               "affine fields (residual {:.3g}); its polyhedron is not closed", resid_all);
+
+  memory->destroy(wbuf);
+  memory->create(wbuf, MAX(atom->nmax, 1), 5, "fictitious-stress:wbuf");
+  const int nall = nlocal + atom->nghost;
+  auto set_end = [&](int i, int m, int end, const double *w) {
+    const int base = end == record::END_A ? REC_GA : REC_GB;
+    for (int k = 0; k < 3; k++) hist->update_atom_value(i, m, base + k, w[1 + k]);
+    hist->update_atom_value(i, m, end == record::END_A ? REC_GOKA : REC_GOKB, w[4]);
+  };
+  comm_stage = 1;
+  for (int r = 0; r < nf_all; r++) {
+    for (int i = 0; i < nall; i++) wbuf[i][0] = 0.0;
+    for (int i = 0; i < nlocal; i++) {
+      const auto &faces = avec->shape[i].poly.faces;
+      if (r >= (int) faces.size() || faces[r].tag <= 0) continue;
+      wbuf[i][0] = ubuf((tagint) faces[r].tag).d;
+      for (int k = 0; k < 3; k++) wbuf[i][1 + k] = W[i].g[r](k);
+      wbuf[i][4] = W[i].ok ? 1.0 : 0.0;
+    }
+    comm->forward_comm(this);
+    for (int s = 0; s < nlocal; s++)
+      for (int m = 0; m < atom->num_bond[s]; m++) {
+        if (atom->bond_type[s][m] <= 0) continue;
+        const tagint pt = atom->bond_atom[s][m];
+        if ((tagint) ubuf(wbuf[s][0]).i == pt) set_end(s, m, record::end_of(tag[s], pt), wbuf[s]);
+        const int p = atom->map(pt);
+        if (p >= 0 && (tagint) ubuf(wbuf[p][0]).i == tag[s])
+          set_end(s, m, record::end_of(pt, tag[s]), wbuf[p]);
+      }
+  }
+  comm_stage = 0;
+  // an end that found no face towards its partner has no weights
+  for (int s = 0; s < nlocal; s++)
+    for (int m = 0; m < atom->num_bond[s]; m++)
+      for (int idx : {(int) REC_GOKA, (int) REC_GOKB})
+        if (hist->get_atom_value(s, m, idx) < 0.0) hist->update_atom_value(s, m, idx, 0.0);
+  memory->destroy(wbuf);
+  wbuf = nullptr;
+  hist->post_neighbor();
+
+  if (comm->me == 0)
+    utils::logmesg(lmp, "Fix fictitious-stress {}: estimator weights of {} grains ({} without "
+                   "an estimate); {} facet sides shared, {} one-sided\n", id, wstats[0], wstats[1],
+                   wstats[2], wstats[3]);
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form: per grain V eps = sym(sum u (x) g) (all its bonds intact
+   with weights) or the least-squares estimate, sigma = (C - E_R I) : eps,
+   and T, the matrix that turns a bond end's weight vector into its force
+   (T = sigma, or sigma R V M^-1 R^T for least squares; lab frame)
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::compute_symmetric()
+{
+  grow();
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  double **x = atom->x;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
+  const int frac = bond->fracture_on;
+
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
+
+  // the nucleus offset of B seen from A (A's frame, uA) and of A from B (B's frame, uB)
+  auto jumps = [&](const double *rec, int a, int b, double *uA, double *uB) {
+    double NA[3], NB[3], D[3];
+    rbsn::matvec(rot[a], rec + REC_PA, NA);
+    rbsn::matvec(rot[b], rec + REC_PB, NB);
+    for (int k = 0; k < 3; k++) D[k] = (x[b][k] + NB[k]) - (x[a][k] + NA[k]);
+    const double h = rec[REC_H];
+    const double *Ra = rot[a], *Rb = rot[b];
+    for (int k = 0; k < 3; k++) {
+      uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
+      uB[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) + h * rec[REC_NB + k];
+    }
+  };
+
+  // pass 1: V eps = sym(sum u (x) g) of every grain whose bonds all have weights
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    const int ia = mask[a] & groupbit, ib = mask[b] & groupbit;
+    const int ta = newton || a < nlocal, tb = newton || b < nlocal;
+    if (!(ia && ib)) {
+      // a partner outside the group: the grain's weights do not apply
+      if (ia && ta) acc[a][SYM_BAD] += 1.0;
+      if (ib && tb) acc[b][SYM_BAD] += 1.0;
+      continue;
+    }
+    const double *rec = bondstore[n];
+    if (frac && rec[REC_STATE] != BOND_INTACT) {
+      if (ta) acc[a][SYM_BROKEN] += 1.0;
+      if (tb) acc[b][SYM_BROKEN] += 1.0;
+      continue;
+    }
+    double uA[3], uB[3];
+    jumps(rec, a, b, uA, uB);
+    if (ta) {
+      double *s = acc[a];
+      if (rec[REC_GOKA] == 1.0) {
+        const double *g = rec + REC_GA;
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) s[SYM_SG + 3 * p + q] += uA[p] * g[q];
+      } else
+        s[SYM_BAD] += 1.0;
+    }
+    if (tb) {
+      double *s = acc[b];
+      if (rec[REC_GOKB] == 1.0) {
+        const double *g = rec + REC_GB;
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) s[SYM_SG + 3 * p + q] += uB[p] * g[q];
+      } else
+        s[SYM_BAD] += 1.0;
+    }
+  }
+  if (newton) {
+    comm_stage = 2;
+    comm->reverse_comm(this);    // pass 1: 11 values per grain
+  }
+
+  // pass 2, only where needed: the least-squares sums of damaged grains (flagged in
+  // ts[][TS_MODE], forwarded so that ghost ends are summed too)
+  int ndamaged = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const int dmg = (mask[i] & groupbit) && (acc[i][SYM_BROKEN] > 0.0 || acc[i][SYM_BAD] > 0.0);
+    ts[i][TS_MODE] = dmg ? 1.0 : 0.0;
+    ndamaged += dmg;
+  }
+  int anydmg = 0;
+  MPI_Allreduce(&ndamaged, &anydmg, 1, MPI_INT, MPI_MAX, world);
+  if (anydmg) {
+    comm_stage = 3;
+    comm->forward_comm(this);    // the flags: 1 value per grain
+    for (int i = 0; i < nall; i++)
+      for (int k = SYM_S; k < NACC_SYM; k++) acc[i][k] = 0.0;
+    for (int n = 0; n < nbondlist; n++) {
+      if (bondlist[n][2] <= 0) continue;
+      int a = bondlist[n][0], b = bondlist[n][1];
+      record::order_ends(tag, a, b);
+      const int la = ts[a][TS_MODE] != 0.0 && (newton || a < nlocal);
+      const int lb = ts[b][TS_MODE] != 0.0 && (newton || b < nlocal);
+      if (!(la || lb)) continue;
+      if (!(mask[a] & mask[b] & groupbit)) continue;
+      const double *rec = bondstore[n];
+      if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+      const double w = rec[REC_KA], h = rec[REC_H];
+      double uA[3], uB[3], d0[3];
+      jumps(rec, a, b, uA, uB);
+      if (la) {
+        for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
+        lsq_tally(acc[a] + SYM_S, w, uA, d0);
+      }
+      if (lb) {
+        for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
+        lsq_tally(acc[b] + SYM_S, w, uB, d0);
+      }
+    }
+    if (newton) {
+      comm_stage = 4;
+      comm->reverse_comm(this);    // pass 2: 18 values per grain
+    }
+  }
+  comm_stage = 0;
+
+  bigint skipped = 0, lsq = 0;
+  elocal = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    double *T = ts[i];
+    for (int k = 0; k < NTS; k++) T[k] = 0.0;
+    for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
+    if (!(mask[i] & groupbit)) continue;
+    const double *A = acc[i];
+    const double V = avec->volume[i];
+    double e[9], s[9], Mi[9];
+    int est = EST_SHARED;
+    if (A[SYM_BROKEN] > 0.0 || A[SYM_BAD] > 0.0) {
+      est = EST_LSQ;
+      const double cmax = A[SYM_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
+      const double *SL = A + SYM_S;
+      if (!lsq_inverse(SL + 9, cmax, Mi)) {
+        skipped++;
+        continue;
+      }
+      lsq++;
+      double G[9];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          G[3 * p + q] = SL[3 * p] * Mi[q] + SL[3 * p + 1] * Mi[3 + q] + SL[3 * p + 2] * Mi[6 + q];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+    } else {
+      const double iV = 0.5 / V;
+      const double *SG = A + SYM_SG;
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
+    }
+    ti_stress(C, avec->axis[i], e, E_R, s);
+    for (int k = 0; k < 9; k++) elocal += 0.5 * V * e[k] * s[k];
+    const double *R = rot[i];
+    {
+      // the fictitious stress in the lab frame: the facet tractions of the rupture check
+      double sl[9];
+      rbsn::rotate_tensor(R, s, sl);
+      sf[i][0] = sl[0];
+      sf[i][1] = sl[4];
+      sf[i][2] = sl[8];
+      sf[i][3] = sl[1];
+      sf[i][4] = sl[2];
+      sf[i][5] = sl[5];
+    }
+    if (est == EST_SHARED) {
+      rbsn::rotate_tensor(R, s, T);    // R s R^T
+    } else {
+      // R s V M^-1 R^T
+      double sm[9];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          sm[3 * p + q] =
+              V * (s[3 * p] * Mi[q] + s[3 * p + 1] * Mi[3 + q] + s[3 * p + 2] * Mi[6 + q]);
+      double tmp[9];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          tmp[3 * p + q] = R[3 * p] * sm[q] + R[3 * p + 1] * sm[3 + q] + R[3 * p + 2] * sm[6 + q];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          T[3 * p + q] = tmp[3 * p] * R[3 * q] + tmp[3 * p + 1] * R[3 * q + 1] +
+              tmp[3 * p + 2] * R[3 * q + 2];
+    }
+    T[TS_MODE] = est;
+  }
+  bigint in[2] = {skipped, lsq}, out[2];
+  MPI_Allreduce(in, out, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  nskipped = out[0];
+  nlsq = out[1];
+  fwd_sigma = frac;
+  comm->forward_comm(this);    // ts: 10 values per grain (+ 6 of sf with fracture)
+}
+
+/* ----------------------------------------------------------------------
+   the two force pairs of a bond (symmetric form), lab frame: F1 = T_A R_A g_A
+   from A's energy acts on A at B's nucleus NB (and -F1 on B there); F2 =
+   T_B R_B g_B from B's energy acts on B at A's nucleus NA (and -F2 on A)
+------------------------------------------------------------------------- */
+
+inline void FixFictitiousStress::symmetric_pair(int n, int a, int b, double *F1, double *F2,
+                                                double *NA, double *NB) const
+{
+  double **x = atom->x;
+  double **rot = bond->rotations();
+  const double *rec = bond->history()->bondstore[n];
+  const double *Ta = ts[a], *Tb = ts[b];
+  double gb[3], gl[3];
+  auto one = [&](const double *T, const double *R, double *F) {
+    rbsn::matvec(R, gb, gl);
+    for (int k = 0; k < 3; k++) F[k] = T[3 * k] * gl[0] + T[3 * k + 1] * gl[1] + T[3 * k + 2] * gl[2];
+  };
+  // A's weight vector: its shared weights, or w d0 = A n for least squares
+  if (Ta[TS_MODE] == EST_SHARED)
+    for (int k = 0; k < 3; k++) gb[k] = rec[REC_GA + k];
+  else
+    for (int k = 0; k < 3; k++) gb[k] = rec[REC_AREA] * rec[REC_N + k];
+  one(Ta, rot[a], F1);
+  if (Tb[TS_MODE] == EST_SHARED)
+    for (int k = 0; k < 3; k++) gb[k] = rec[REC_GB + k];
+  else
+    for (int k = 0; k < 3; k++) gb[k] = -rec[REC_AREA] * rec[REC_NB + k];
+  one(Tb, rot[b], F2);
+  rbsn::matvec(rot[a], rec + REC_PA, NA);
+  rbsn::matvec(rot[b], rec + REC_PB, NB);
+  for (int k = 0; k < 3; k++) {
+    NA[k] += x[a][k];
+    NB[k] += x[b][k];
+  }
+}
+
+template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symmetric()
+{
+  double **bondstore = bond->history()->bondstore;
+  double **x = atom->x;
+  double **f = atom->f;
+  double **torque = atom->torque;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  double F1[3], F2[3], F[3], NA[3], NB[3], l[3], c[3];
+
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+    if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    symmetric_pair(n, a, b, F1, F2, NA, NB);
+    for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
+    // rupture on the total facet force, with the facet's share of the fictitious stress
+    // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation);
+    // a failed facet gets no fictitious force
+    if (FRAC) {
+      const double *rec = bondstore[n];
+      double nl[3], Fc[3];
+      rbsn::matvec(bond->rotations()[a], rec + REC_N, nl);
+      const double *Sa = sf[a], *Sb = sf[b], h = 0.5 * rec[REC_AREA];
+      Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
+      Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
+      Fc[2] = h * ((Sa[4] + Sb[4]) * nl[0] + (Sa[5] + Sb[5]) * nl[1] + (Sa[2] + Sb[2]) * nl[2]);
+      if (bond->check_deferred(n, a, b, Fc) != BOND_INTACT) continue;
+    }
+    if (NEWTON || a < nlocal) {
+      for (int k = 0; k < 3; k++) {
+        f[a][k] += F[k];
+        l[k] = NB[k] - x[a][k];
+      }
+      rbsn::cross(l, F1, c);
+      for (int k = 0; k < 3; k++) torque[a][k] += c[k];
+      for (int k = 0; k < 3; k++) l[k] = NA[k] - x[a][k];
+      rbsn::cross(l, F2, c);
+      for (int k = 0; k < 3; k++) torque[a][k] -= c[k];
+    }
+    if (NEWTON || b < nlocal) {
+      for (int k = 0; k < 3; k++) {
+        f[b][k] -= F[k];
+        l[k] = NB[k] - x[b][k];
+      }
+      rbsn::cross(l, F1, c);
+      for (int k = 0; k < 3; k++) torque[b][k] -= c[k];
+      for (int k = 0; k < 3; k++) l[k] = NA[k] - x[b][k];
+      rbsn::cross(l, F2, c);
+      for (int k = 0; k < 3; k++) torque[b][k] += c[k];
+    }
+    if (VFLAG) {
+      const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
+      const double d[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+      virial[0] += fr * d[0] * F[0];
+      virial[1] += fr * d[1] * F[1];
+      virial[2] += fr * d[2] * F[2];
+      virial[3] += fr * d[0] * F[1];
+      virial[4] += fr * d[0] * F[2];
+      virial[5] += fr * d[1] * F[2];
+    }
+  }
+}
+
+void FixFictitiousStress::tally_symmetric(double **S)
+{
+  tagint *tag = atom->tag;
+  double **x = atom->x;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_bond;
+  double **bondstore = bond->history()->bondstore;
+  double F1[3], F2[3], NA[3], NB[3];
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+    if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    symmetric_pair(n, a, b, F1, F2, NA, NB);
+    if (newton || a < nlocal) {
+      rbsn::love_weber_tally(S[a], 1.0, F1, NB, x[a]);
+      rbsn::love_weber_tally(S[a], -1.0, F2, NA, x[a]);
+    }
+    if (newton || b < nlocal) {
+      rbsn::love_weber_tally(S[b], -1.0, F1, NB, x[b]);
+      rbsn::love_weber_tally(S[b], 1.0, F2, NA, x[b]);
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -497,7 +1027,8 @@ void FixFictitiousStress::apply_forces()
 
 void FixFictitiousStress::grain_stress_tally(double **S)
 {
-  if (fmode == FORCE_COMPACT) tally<FORCE_COMPACT>(S);
+  if (fmode == FORCE_SYMMETRIC) tally_symmetric(S);
+  else if (fmode == FORCE_COMPACT) tally<FORCE_COMPACT>(S);
   else if (fmode == FORCE_LEVER) tally<FORCE_LEVER>(S);
   else tally<FORCE_AVERAGE>(S);
 }
@@ -529,13 +1060,37 @@ template <int MODE> void FixFictitiousStress::tally(double **S)
 
 double FixFictitiousStress::compute_scalar()
 {
-  return (double) nskipped;
+  double e = 0.0;
+  MPI_Allreduce(&elocal, &e, 1, MPI_DOUBLE, MPI_SUM, world);
+  return e;
+}
+
+double FixFictitiousStress::compute_vector(int k)
+{
+  return (double) (k == 0 ? nskipped : nlsq);
 }
 
 int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
                                            int * /*pbc*/)
 {
   int m = 0;
+  if (comm_stage == 1) {
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < 5; k++) buf[m++] = wbuf[list[i]][k];
+    return m;
+  }
+  if (comm_stage == 3) {
+    for (int i = 0; i < n; i++) buf[m++] = ts[list[i]][TS_MODE];
+    return m;
+  }
+  if (fmode == FORCE_SYMMETRIC) {
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < NTS; k++) buf[m++] = ts[list[i]][k];
+    if (fwd_sigma)
+      for (int i = 0; i < n; i++)
+        for (int k = 0; k < 6; k++) buf[m++] = sf[list[i]][k];
+    return m;
+  }
   for (int i = 0; i < n; i++)
     for (int k = 0; k < 6; k++) buf[m++] = sf[list[i]][k];
   if (fmode == FORCE_COMPACT)
@@ -547,6 +1102,23 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
 void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
 {
   int m = 0;
+  if (comm_stage == 1) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < 5; k++) wbuf[i][k] = buf[m++];
+    return;
+  }
+  if (comm_stage == 3) {
+    for (int i = first; i < first + n; i++) ts[i][TS_MODE] = buf[m++];
+    return;
+  }
+  if (fmode == FORCE_SYMMETRIC) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < NTS; k++) ts[i][k] = buf[m++];
+    if (fwd_sigma)
+      for (int i = first; i < first + n; i++)
+        for (int k = 0; k < 6; k++) sf[i][k] = buf[m++];
+    return;
+  }
   for (int i = first; i < first + n; i++)
     for (int k = 0; k < 6; k++) sf[i][k] = buf[m++];
   if (fmode == FORCE_COMPACT)
@@ -556,20 +1128,27 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
 
 int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 {
+  // symmetric form: pass 1 (stage 2) or pass 2 (stage 4) values only
+  const int k0 = comm_stage == 4 ? SYM_S : 0;
+  const int k1 = comm_stage == 2 ? NSYM1 : nacc;
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int k = 0; k < NACC; k++) buf[m++] = acc[i][k];
+    for (int k = k0; k < k1; k++) buf[m++] = acc[i][k];
   return m;
 }
 
 void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 {
+  const int k0 = comm_stage == 4 ? SYM_S : 0;
+  const int k1 = comm_stage == 2 ? NSYM1 : nacc;
   int m = 0;
   for (int i = 0; i < n; i++)
-    for (int k = 0; k < NACC; k++) acc[list[i]][k] += buf[m++];
+    for (int k = k0; k < k1; k++) acc[list[i]][k] += buf[m++];
 }
 
 double FixFictitiousStress::memory_usage()
 {
-  return (double) nmax * (NACC + 6 + (fmode == FORCE_COMPACT ? NGL : 0)) * sizeof(double);
+  return (double) nmax *
+      (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0)) *
+      sizeof(double);
 }

@@ -3,14 +3,20 @@
 
    fix fictitious-stress: transversely isotropic elasticity on the RBSN
    lattice of bond_style rbsn/aniso (Rasmussen & Assis fictitious stress).
-   Each step: a corotational least-squares strain estimate per grain from
-   the displacements of its bonded neighbours' Voronoi nuclei (exact for
-   affine fields, also at free surfaces), the fictitious stress
+   Each step: a corotational strain estimate per grain from the
+   displacements of its bonded neighbours' Voronoi nuclei (exact for affine
+   fields, also at free surfaces), the fictitious stress
    sigma_f = (C - E_R I) : eps with C the TI stiffness about the grain's
-   isotropy-plane normal, and on every bond the facet force from the two
-   grains' fictitious stresses (averaged; averaged with the normal gradient
-   taken from the facet's own nucleus jump, "compact"; or the nucleus-lever
-   form).
+   isotropy-plane normal, and the forces.
+   "symmetric" (default): the estimator is linear in the nucleus
+   displacements with one weight vector per bond end (ldem_estimator.h), and
+   the forces are the exact gradient of W = sum_i V_i/2 eps_i : sigma_i, so
+   undamped runs conserve energy; grains with broken or split facets use the
+   least-squares estimator, again with its exact-gradient forces.
+   The older non-symmetric forms: the least-squares estimate with the facet
+   force from the two grains' stresses averaged ("average"), averaged with
+   the normal gradient from the facet's own nucleus jump ("compact"), or the
+   nucleus-lever form ("lever").
    Applied before LAMMPS' reverse communication, so ghost contributions are
    summed by LAMMPS and fix damping/cundall sees the total force.
    Doc: doc/fix_fictitious_stress.rst
@@ -39,6 +45,7 @@ class FixFictitiousStress : public Fix {
   void setup_pre_reverse(int, int) override;
   void pre_reverse(int, int) override;
   double compute_scalar() override;
+  double compute_vector(int) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
@@ -54,7 +61,9 @@ class FixFictitiousStress : public Fix {
   LDEM::TIConstants ti;
   LDEM::TIStiffness C;
   double E_R;
-  int fmode;          // facet force: FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
+  int fmode;          // FORCE_SYMMETRIC, FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
+  int fauto;          // force auto (default): init() picks symmetric, or average with fracture
+  int fmode_used;     // the form the per-grain arrays are sized for
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds
   int nmax;
@@ -62,12 +71,27 @@ class FixFictitiousStress : public Fix {
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
   double **gl;        // per grain (compact form only): G (9) and axis (3) in the lab frame,
                       // 1 if the grain has an estimate (13 values)
+  double **ts;        // per grain (symmetric form): T (9, lab, row-major) and the estimator
+                      // used (1: shared weights, 2: least squares, 0: none)
+  double **wbuf;      // per grain, while the weights are handed to the bond records
+  int comm_stage;     // what the forward communication carries (0: the step's data)
+  int nacc;           // accumulator values per grain
+  int fwd_sigma;      // symmetric form: the forward communication also carries sf
   bigint nskipped;    // grains without a usable strain estimate (last step)
+  bigint nlsq;        // grains with the least-squares estimate (symmetric form, last step)
+  double elocal;      // fictitious strain energy of this rank's grains (last step)
+  bigint wstats[4];   // weights: cells, failed cells, shared facets, one-sided facets
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 
   void grow();
   void compute_strain_and_stress();
+  void setup_weights();
+  void compute_symmetric();
+  template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
+  void tally_symmetric(double **S);
+  inline void symmetric_pair(int n, int a, int b, double *F1, double *F2, double *NA,
+                             double *NB) const;
   template <int FRAC> void dispatch(int newton, int vflag);
   template <int MODE, int FRAC> void dispatch_mode(int newton, int vflag);
   template <int NEWTON, int MODE, int VFLAG, int FRAC> void apply_forces();

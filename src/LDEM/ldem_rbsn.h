@@ -60,7 +60,14 @@ enum RecordIndex {
   REC_GAP = 35,
   REC_SLIP = 36,
   REC_KW = 38,    // share of the contact stiffness (1; a part of a split facet: its area share)
-  REC_SIZE = 39
+  // the symmetric fictitious stress: each end's estimator weight vector (its body frame)
+  // and whether it is valid (1), not yet computed (-1) or not applicable (0: the end's
+  // grain or this facet came from a grain split)
+  REC_GA = 39,
+  REC_GB = 42,
+  REC_GOKA = 45,
+  REC_GOKB = 46,
+  REC_SIZE = 47
 };
 
 namespace rbsn {
@@ -205,6 +212,8 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
   }
   rec[REC_STATE] = rec[REC_GAP] = rec[REC_SLIP] = rec[REC_SLIP + 1] = 0.0;
   rec[REC_KW] = 1.0;
+  for (int k = 0; k < 3; k++) rec[REC_GA + k] = rec[REC_GB + k] = 0.0;
+  rec[REC_GOKA] = rec[REC_GOKB] = -1.0;
   rec[REC_IA] = 1.0 / area;
   rec[REC_IA15] = rec[REC_IA] / std::sqrt(area);
 }

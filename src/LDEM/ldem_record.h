@@ -26,7 +26,11 @@
                    affine over the facet); their moments sum to the whole
                    facet's to first order in the relative rotation
                    (parallel-axis theorem).  A broken facet's contact
-                   stiffness is shared by area (REC_KW).
+                   stiffness is shared by area (REC_KW).  The estimator
+                   weights of the symmetric fictitious stress (REC_GA, REC_GB)
+                   belong to the whole facet: a part has none.
+     drop_weights  one end's grain is a split child: its estimator weights
+                   (made for the parent's polyhedron) no longer apply.
 ------------------------------------------------------------------------- */
 
 #ifndef LDEM_RECORD_H
@@ -77,11 +81,13 @@ namespace record {
       vec(REC_S);
       point(REC_ARMA);
       point(REC_PA);
+      vec(REC_GA);
       rbsn::quat_conj_mul(rq, rec + REC_Q0, q);    // q0' = rq^* q0
     } else {
       point(REC_ARMB);
       point(REC_PB);
       vec(REC_NB);
+      vec(REC_GB);
       rbsn::quat_mul(rec + REC_Q0, rq, q);    // q0' = q0 rq
     }
     for (int k = 0; k < 4; k++) rec[REC_Q0 + k] = q[k];
@@ -104,7 +110,9 @@ namespace record {
       rec[REC_S + k] = s_new[k];
       std::swap(rec[REC_ARMA + k], rec[REC_ARMB + k]);
       std::swap(rec[REC_PA + k], rec[REC_PB + k]);
+      std::swap(rec[REC_GA + k], rec[REC_GB + k]);
     }
+    std::swap(rec[REC_GOKA], rec[REC_GOKB]);
     rec[REC_KST] = -rec[REC_KST];
     for (int k = 1; k < 4; k++) rec[REC_Q0 + k] = -rec[REC_Q0 + k];
     rec[REC_SLIP] = -rec[REC_SLIP];
@@ -158,7 +166,16 @@ namespace record {
     r[REC_IA] = 1.0 / area;
     r[REC_IA15] = r[REC_IA] / std::sqrt(area);
     r[REC_KW] *= w;
+    // the estimator weights were the whole facet's: neither end keeps them
+    r[REC_GOKA] = r[REC_GOKB] = 0.0;
     for (int k = 0; k < REC_SIZE; k++) out[k] = r[k];
+  }
+
+  /* The grain at `end` no longer has the polyhedron its estimator weights were
+     made for (a split child): its end falls back to the least-squares estimate. */
+  inline void drop_weights(double *rec, int end)
+  {
+    rec[end == END_A ? REC_GOKA : REC_GOKB] = 0.0;
   }
 
 }    // namespace record

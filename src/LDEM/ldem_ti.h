@@ -15,6 +15,7 @@
 #ifndef LDEM_TI_H
 #define LDEM_TI_H
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -130,6 +131,17 @@ inline double ti_max_longitudinal(const TIStiffness &k)
     if (M > best) best = M;
   }
   return best;
+}
+
+/* Smallest eigenvalue of C as a map of symmetric strains (Kelvin/Mandel form):
+   the shear moduli 2 G12 and 2 G23 = C22 - C23, and the smaller root of the
+   block [[C11, sqrt2 C12], [sqrt2 C12, C22 + C23]].  C - E_R I is positive
+   semi-definite exactly when E_R is at most this value. */
+inline double ti_min_eigenvalue(const TIStiffness &k)
+{
+  const double a = k.C11, b = std::sqrt(2.0) * k.C12, d = k.C22 + k.C23;
+  const double root = 0.5 * (a + d) - std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+  return std::min(std::min(2.0 * k.G12, k.C22 - k.C23), root);
 }
 
 }    // namespace LDEM

@@ -131,7 +131,63 @@ def affine_patch_errors(tmp_path, data, grains, interior, E_R, deg, force, rng,
     return checked, worst_f, worst_t, worst_s / np.abs(sig).max()
 
 
-@pytest.mark.parametrize("force", ["average", "compact", "lever"])
+def deep_interior(grains):
+    """Grains with no surface face whose neighbours have none either.  The symmetric form
+    interpolates a surface facet's displacement from the grain's own gradient, so the
+    consistent nodal forces of a surface traction reach the neighbours of surface grains."""
+    surf = {gid for gid in grains.ids if any(t <= 0 for t, _, _ in grains.faces[grains.index[gid]])}
+    return {gid for gid in grains.ids if gid not in surf and
+            not any(t in surf for t, _, _ in grains.faces[grains.index[gid]] if t > 0)}
+
+
+def symmetric_patch_errors(tmp_path, data, grains, interior, E_R, deg, rng):
+    """The patch test of the symmetric form: its fictitious forces act at the nuclei, so the
+    second-order terms of the deformed configuration depend on the estimator weights.
+    Instead of predicting them, remove them: positions are affine and the estimate is exact,
+    so the Love-Weber stress and the torque of an interior grain are exactly quadratic in
+    the displacement gradient G (along one direction), and 4 S(G/2) - S(G) is their linear
+    part alone: C : eps for the stress, zero for the torque.  Forces: equilibrium at G.
+    Returns (interior grains checked, force, torque, stress errors) as affine_patch_errors."""
+    N = grains.nuclei()
+    th = np.radians(deg)
+    axis = np.array([np.sin(th), 0.0, np.cos(th)])
+    lmp = open_lammps(tmp_path, data, E_R, fix_line(PL, axis, "force symmetric"))
+    Cm = ti_stiffness(**PL, a=axis)
+    G = rng.uniform(-1e-3, 1e-3, (3, 3))
+    eps, W = 0.5 * (G + G.T), 0.5 * (G - G.T)
+    Q = expm_skew(W)
+    n = lmp.extract_global("nlocal")
+    out = {}
+    for scale in (1.0, 0.5):
+        impose(lmp, grains, N, Q @ (np.eye(3) + scale * eps), Q)
+        lmp.command("run 0 post no")
+        # by grain ID (a run may sort the atoms)
+        order = np.argsort(lmp.numpy.extract_atom("id")[:n])
+        out[scale] = (lmp.numpy.extract_atom("f")[:n][order].copy(),
+                      lmp.numpy.extract_atom("torque")[:n][order].copy(),
+                      lmp.numpy.extract_compute("gs", 1, 2)[:n][order].copy())
+    ids = np.sort(lmp.numpy.extract_atom("id")[:n])
+    lmp.close()
+    sig = np.einsum("ijkl,kl->ij", Cm, eps)
+    stress = max(np.abs(sig).max(), E_R * np.abs(eps).max())
+    Vmean = np.mean(grains.volume)
+    fbond, size = stress * Vmean ** (2 / 3), Vmean ** (1 / 3)
+    worst_f = worst_t = worst_s = 0.0
+    checked = 0
+    for k in range(n):
+        if int(ids[k]) not in interior:
+            continue
+        checked += 1
+        worst_f = max(worst_f, np.linalg.norm(out[1.0][0][k]) / fbond)
+        t = 4 * out[0.5][1][k] - out[1.0][1][k]
+        worst_t = max(worst_t, np.linalg.norm(t) / (fbond * size))
+        sv = 4 * out[0.5][2][k] - out[1.0][2][k]
+        S = np.array([[sv[0], sv[3], sv[4]], [sv[3], sv[1], sv[5]], [sv[4], sv[5], sv[2]]])
+        worst_s = max(worst_s, np.abs(Q.T @ S @ Q - sig).max())
+    return checked, worst_f, worst_t, worst_s / np.abs(sig).max()
+
+
+@pytest.mark.parametrize("force", ["symmetric", "average", "compact", "lever"])
 def test_patch_test_ti(box, tmp_path, force):
     """Affine strain (with a finite rotation) on 1000 Voronoi grains: interior grains in
     equilibrium to 1e-10 of a bond force and their Love-Weber stress = C : eps to 1e-10,
@@ -139,15 +195,23 @@ def test_patch_test_ti(box, tmp_path, force):
     Second-order terms of the deformed configuration are predicted, not tolerated: the
     facet force acts at the midpoint of the two facet points, half a jump eps h n from
     the centroid, which adds (1/2V) sum A h sym(sigma n (x) eps n) to the stress and
-    sum A h/2 (eps n) x (sigma n) to the torque (zero for the springs alone)."""
+    sum A h/2 (eps n) x (sigma n) to the torque (zero for the springs alone); for the
+    symmetric form they are removed by extrapolation (symmetric_patch_errors)."""
     grains = Grains(box)
     interior = set(grains.ids[grains.interior()])
+    deep = deep_interior(grains)
     rng = np.random.default_rng(8)
     for E_R in (PL["E1"], PL["E2"], 0.5 * PL["E1"]):
         for deg in (0, 30, 60, 90):
-            checked, ef, et, es = affine_patch_errors(tmp_path, box, grains, interior, E_R, deg,
-                                                      force, rng)
-            assert checked > 500
+            if force == "symmetric":
+                checked, ef, et, es = symmetric_patch_errors(tmp_path, box, grains, deep,
+                                                             E_R, deg, rng)
+            else:
+                checked, ef, et, es = affine_patch_errors(tmp_path, box, grains, interior, E_R,
+                                                          deg, force, rng)
+            print(f"{force} E_R {E_R:.3g} {deg} deg: interior {checked}, force {ef:.2e}, "
+                  f"torque {et:.2e}, stress {es:.2e}")
+            assert checked > (200 if force == "symmetric" else 500)
             assert ef < 1e-10, (E_R, deg, ef)
             assert et < 1e-10, (E_R, deg, et)
             assert es < 1e-10, (E_R, deg, es)

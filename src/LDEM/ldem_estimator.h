@@ -1,0 +1,58 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   The strain estimator of the symmetric fictitious stress: one weight
+   vector g_ij per bonded neighbour j of grain i, so that
+
+       V_i eps_i = sym( sum_j u_ij (x) g_ij ),
+
+   u_ij the displacement of nucleus j relative to nucleus i, seen from the
+   grain's body frame.  The vectors come from the divergence theorem over
+   the grain's own polyhedron, V grad u = sum_f A_f u(c_f) (x) n_f, with the
+   displacement at each facet centroid c_f interpolated from nuclei:
+
+     - an interior facet (between i and k): u(c_f) = sum_m psi_m u_m over
+       i, k and the ring of grains around the facet (the neighbours across
+       its edges), psi = (1/2, 1/2, 0, ...) plus the least-norm correction
+       that reproduces c_f exactly (sum psi = 1, sum psi x_m = c_f).  The
+       weights depend only on the facet and the ring, so grain k computes
+       the same ones, and the two cells' facet terms cancel in sums over
+       grains: this is what makes uniform stress an equilibrium state.
+     - a surface facet, or an interior facet whose ring does not span its
+       plane (at a specimen edge): the grain's own least-squares gradient,
+       u(c_f) = G_i (c_f - x_i).
+
+   Both interpolations reproduce affine fields, so the estimator is exact
+   for them (sum_j d_ij (x) g_ij = V_i I on every grain, surface grains
+   included).  LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
+------------------------------------------------------------------------- */
+
+#ifndef LDEM_ESTIMATOR_H
+#define LDEM_ESTIMATOR_H
+
+#include "ldem_polyhedron.h"
+
+#include <vector>
+
+namespace LDEM {
+
+struct EstimatorWeights {
+  std::vector<Vec3> g;    // per face of the polyhedron: the vector of the neighbour across
+                          // it, body frame (zero on surface faces)
+  int shared = 0;         // interior facets with the two-sided (shared) interpolation
+  int one_sided = 0;      // interior facets interpolated from the grain's own gradient
+  double residual = 0.0;  // max |sum_j d_ij (x) g_ij - V I| / V (round-off for a closed cell)
+  double volume = 0.0;    // volume of the polyhedron
+  bool ok = false;        // false: the interior faces do not span 3D (no estimate)
+};
+
+/* Weights of one grain from its polyhedron (body frame, faces tagged with
+   the neighbour ID, <= 0 on the surface) and the nucleus distances h
+   (per face).  ring_tol: smallest singular value, relative to the largest,
+   of a facet's interpolation constraints for the shared form. */
+EstimatorWeights estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
+                                   double ring_tol = 1e-6);
+
+}    // namespace LDEM
+
+#endif

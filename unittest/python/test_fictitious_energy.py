@@ -1,0 +1,133 @@
+"""fix fictitious-stress, symmetric form (the default): undamped explicit dynamics conserves
+the total energy, kinetic + rotational + lattice (ebond) + fictitious (the fix's scalar),
+because its forces are the exact gradient of its energy.  The averaged form, whose
+stiffness is not symmetric, gains energy under the same measure.  Run by
+bench/rbsn/energy_conservation.py for the tables of doc/fictitious_stress.md.
+"""
+import numpy as np
+import pytest
+
+from ldemtest import READ_DATA, run_lammps, run_voronoi
+
+HEAD = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify vel yes cutoff 0.02
+special_bonds lj 0 1 1 coul 0 1 1
+"""
+# (constants, E_R): Asan gneiss with (E1+E2)/2; E2/E1 = 10 with E_R = 2 lambda_min(C)
+MATERIALS = {
+    "asan": (dict(E1=54.4e9, E2=68.3e9, G12=17.1e9, nu12=0.2, nu23=0.3), 61.35e9),
+    "e2e1_10": (dict(E1=10e9, E2=100e9, G12=5e9, nu12=0.1, nu23=0.3), 19.58e9),
+}
+
+
+def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20):
+    """Random velocities (about 0.05 m/s) and spins, no damping; returns the result and
+    rows (step, kinetic + rotational, ebond, fictitious, total)."""
+    m = mat
+    script = HEAD + READ_DATA.format(file=str(data)) + f"""
+bond_style rbsn/aniso
+bond_coeff * {E_R}
+fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force {form}
+compute dt all grain/timestep
+compute pw all property/atom omegax omegay omegaz angmomx angmomy angmomz
+variable erot atom 0.5*(c_pw[1]*c_pw[4]+c_pw[2]*c_pw[5]+c_pw[3]*c_pw[6])
+compute er all reduce sum v_erot
+compute ket all ke
+variable kin equal c_ket+c_er
+variable etot equal c_ket+c_er+ebond+f_fs
+variable lx atom 1e-8*sin(12.9898*id+1)
+variable ly atom 1e-8*sin(78.233*id+2)
+variable lz atom 1e-8*sin(37.719*id+3)
+velocity all create 2e16 4321 loop geom
+set group all angmom v_lx v_ly v_lz
+fix 1 all nve/grain
+thermo_style custom step v_kin ebond f_fs v_etot
+thermo_modify format float %.15g norm no
+run 0 post no
+timestep $({factor}*c_dt)
+thermo {every}
+run {steps}
+"""
+    res = run_lammps(script, work, nprocs=nprocs, timeout=1800, name=f"in.energy_{form}")
+    rows = []
+    for line in res.stdout.split("\n"):
+        w = line.split()
+        if len(w) == 5 and w[0].isdigit():
+            try:
+                rows.append([float(v) for v in w])    # "nan" from a blown-up run stays
+            except ValueError:
+                pass    # not a thermo line
+    return res, np.array(rows)
+
+
+def drift(rows, steps):
+    """Drift: change of the fitted linear trend of the total energy over the run, relative
+    to its mean; fluctuation: its standard deviation (relative).  The first tenth of the
+    run is left out: velocity Verlet's energy, measured at whole steps, settles within a
+    few hundred steps from a start with all energy kinetic (an O((omega dt)^2) offset)."""
+    keep = rows[:, 0] >= 0.1 * steps
+    e = rows[keep, 4]
+    slope = np.polyfit(rows[keep, 0], e, 1)[0]
+    return abs(slope) * steps / e.mean(), np.std(e) / e.mean()
+
+
+@pytest.fixture(scope="module")
+def box(tmp_path_factory):
+    d = tmp_path_factory.mktemp("ebox")
+    run_voronoi(["--box", 0.05, 0.05, 0.05, "--grains", 1000, "--seed", 5, "--quiet",
+                 "-o", "box.data"], d)
+    return d, d / "box.data"
+
+
+@pytest.mark.parametrize("name", ["asan", "e2e1_10"])
+def test_symmetric_conserves_energy(box, name):
+    """1e4 undamped steps at half the estimated critical step: drift below 1e-4."""
+    d, data = box
+    mat, E_R = MATERIALS[name]
+    res, rows = energy_run(d, data, mat, E_R, "symmetric", 10000, 0.5)
+    assert res.returncode == 0, res.output[-2000:]
+    assert np.all(np.isfinite(rows))
+    dr, fl = drift(rows, 10000)
+    print(f"{name}: drift {dr:.2e}, fluctuation {fl:.2e}")
+    # both energies are really exchanged: the lattice and the fictitious part are loaded
+    assert rows[-1, 2] > 0.2 * rows[-1, 4] and abs(rows[-1, 3]) > 1e-3 * rows[-1, 4]
+    assert dr < 1e-4, dr
+    assert fl < 2e-3, fl
+
+
+def test_average_gains_energy(box):
+    """The same measure detects the non-symmetric averaged form: Asan gneiss, 3000 steps."""
+    d, data = box
+    mat, E_R = MATERIALS["asan"]
+    res, rows = energy_run(d, data, mat, E_R, "average", 3000, 0.5)
+    assert res.returncode == 0, res.output[-2000:]
+    dr, _ = drift(rows, 3000)
+    print(f"average: drift {dr:.2e}, energy at the end / start {rows[-1, 4] / rows[0, 4]:.3g}")
+    assert dr > 1e-2 and rows[-1, 4] > 1.2 * rows[0, 4]
+
+
+def test_two_ranks(box):
+    """2 ranks: the same energies as 1 rank (round-off of the summation order) and no drift."""
+    d, data = box
+    mat, E_R = MATERIALS["asan"]
+    r1, rows1 = energy_run(d, data, mat, E_R, "symmetric", 2000, 0.5)
+    r2, rows2 = energy_run(d, data, mat, E_R, "symmetric", 2000, 0.5, nprocs=2)
+    assert r1.returncode == 0 and r2.returncode == 0, r2.output[-2000:]
+    assert len(rows1) == len(rows2)
+    # after 500 steps chaos has not yet amplified round-off beyond 1e-8
+    k = int(np.searchsorted(rows1[:, 0], 500))
+    assert np.allclose(rows2[:k + 1, 1:], rows1[:k + 1, 1:], rtol=1e-8, atol=1e-12 * rows1[0, 4])
+    dr, _ = drift(rows2, 2000)
+    assert dr < 1e-4, dr
+
+
+def test_indefinite_stiffness_warning(box, tmp_path):
+    """E_R above twice the smallest eigenvalue of C: a warning that names the constants."""
+    d, data = box
+    mat, _ = MATERIALS["e2e1_10"]
+    res, _ = energy_run(tmp_path, data, mat, 55e9, "symmetric", 0, 0.5)
+    assert "is more than twice the smallest eigenvalue" in res.output
+    assert "E1 1e+10 E2 1e+11 G12 5e+09" in res.output, res.output[-1500:]
