@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Cost of fix fictitious-stress per step over plain rbsn/aniso: two runs on the same
 grains, alternated and repeated (noisy machine): plain bonds, bonds + fix
-fictitious-stress (the symmetric form, the default), with the averaged facet force, and
+fictitious-stress in the symmetric form, with the averaged facet force (the default), and
 with the compact facet force.  Reports LAMMPS' Bond and Modify times per step.  A scene without the
 fix runs no fictitious-stress code at all (the bond style has none).  Not a test.
 
@@ -29,8 +29,8 @@ thermo 100000
 run {args.steps}
 """
 FIX = "fix fs {group} fictitious-stress 30e9 70e9 20e9 0.2 0.3 axis 0 0 1"
-cases = {"rbsn/aniso only": "", "+ fictitious-stress": FIX.format(group="all"),
-         "+ fictitious-stress force average": FIX.format(group="all") + " force average",
+cases = {"rbsn/aniso only": "", "+ fictitious-stress force symmetric": FIX.format(group="all") + " force symmetric",
+         "+ fictitious-stress (average)": FIX.format(group="all"),
          "+ fictitious-stress force compact": FIX.format(group="all") + " force compact"}
 
 

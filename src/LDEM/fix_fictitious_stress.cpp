@@ -50,13 +50,13 @@ static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 /* ----------------------------------------------------------------------
    fix ID group fictitious-stress E1 E2 G12 nu12 nu23 keyword value ...
      axis ax ay az           isotropy-plane normal for all grains (lab frame)
-     force symmetric|average|compact|lever   estimator and force form (default symmetric)
+     force average|symmetric|compact|lever   estimator and force form (default average)
      cond C                  largest condition number of a grain's estimator
      cond/broken C           the same for a grain with broken bonds (default 25)
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_SYMMETRIC), fauto(1), fmode_used(-1),
+    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE), fmode_used(-1),
     condmax(1e8), condbroken(25.0),
     nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), wstats{0, 0, 0, 0}, avec(nullptr),
@@ -99,10 +99,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       iarg += 4;
     } else if (strcmp(arg[iarg], "force") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress force", error);
-      fauto = 0;
-      if (strcmp(arg[iarg + 1], "auto") == 0)
-        fauto = 1;
-      else if (strcmp(arg[iarg + 1], "symmetric") == 0)
+      if (strcmp(arg[iarg + 1], "symmetric") == 0)
         fmode = FORCE_SYMMETRIC;
       else if (strcmp(arg[iarg + 1], "average") == 0)
         fmode = FORCE_AVERAGE;
@@ -112,8 +109,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
         fmode = FORCE_LEVER;
       else
         error->all(FLERR,
-                   "Fix fictitious-stress force must be 'auto', 'symmetric', 'average', "
-                   "'compact' or 'lever', not {}",
+                   "Fix fictitious-stress force must be 'average', 'symmetric', 'compact' or "
+                   "'lever', not {}",
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "cond") == 0) {
@@ -197,10 +194,6 @@ void FixFictitiousStress::init()
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
   if (bond->fracture_on) bond->defer_groupbit = groupbit;
-  // force auto: the symmetric form for elastic scenes; with fracture the averaged one,
-  // which stays patch-exact on damaged grains (the symmetric form's fallback for them is
-  // not; doc/fictitious_stress.md 7)
-  if (fauto) fmode = bond->fracture_on ? FORCE_AVERAGE : FORCE_SYMMETRIC;
   if (fmode != fmode_used) {
     // a later run may settle on another form: the per-grain arrays are sized for it
     memory->destroy(acc);
@@ -215,8 +208,8 @@ void FixFictitiousStress::init()
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
                    "with broken facets use the least-squares estimator, whose forces are not in "
                    "equilibrium under uniform stress; this lowers the strength (Asan gneiss "
-                   "UCS at beta = 0: 80 instead of 167 MPa). Use force average (the default "
-                   "with fracture) for strength");
+                   "UCS at beta = 0: 80 instead of 167 MPa). Use force average (the default) "
+                   "for strength");
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC) {
     // the total stiffness is lattice (E_R) + fictitious (C - E_R I): positive definite if
     // E_R <= lambda_min(C); above, the fictitious part is negative for some strains and

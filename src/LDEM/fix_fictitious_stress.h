@@ -8,13 +8,14 @@
    fields, also at free surfaces), the fictitious stress
    sigma_f = (C - E_R I) : eps with C the TI stiffness about the grain's
    isotropy-plane normal, and the forces.
-   "symmetric" (default): the estimator is linear in the nucleus
+   "symmetric": the estimator is linear in the nucleus
    displacements with one weight vector per bond end (ldem_estimator.h), and
    the forces are the exact gradient of W = sum_i V_i/2 eps_i : sigma_i, so
    undamped runs conserve energy; grains with broken or split facets use the
    least-squares estimator, again with its exact-gradient forces.
-   The older non-symmetric forms: the least-squares estimate with the facet
-   force from the two grains' stresses averaged ("average"), averaged with
+   The non-symmetric forms: the least-squares estimate with the facet
+   force from the two grains' stresses averaged ("average", the default:
+   the most accurate near concentrated loads), averaged with
    the normal gradient from the facet's own nucleus jump ("compact"), or the
    nucleus-lever form ("lever").
    Applied before LAMMPS' reverse communication, so ghost contributions are
@@ -62,7 +63,6 @@ class FixFictitiousStress : public Fix {
   LDEM::TIStiffness C;
   double E_R;
   int fmode;          // FORCE_SYMMETRIC, FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
-  int fauto;          // force auto (default): init() picks symmetric, or average with fracture
   int fmode_used;     // the form the per-grain arrays are sized for
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds

@@ -1,4 +1,4 @@
-"""fix fictitious-stress, symmetric form (the default): undamped explicit dynamics conserves
+"""fix fictitious-stress force symmetric: undamped explicit dynamics conserves
 the total energy, kinetic + rotational + lattice (ebond) + fictitious (the fix's scalar),
 because its forces are the exact gradient of its energy.  The averaged form, whose
 stiffness is not symmetric, gains energy under the same measure.  Run by
@@ -23,9 +23,10 @@ MATERIALS = {
 }
 
 
-def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20):
-    """Random velocities (about 0.05 m/s) and spins, no damping; returns the result and
-    rows (step, kinetic + rotational, ebond, fictitious, total)."""
+def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20, damp=0.0):
+    """Random velocities (about 0.05 m/s) and spins, no damping (or Cundall's local damping
+    damp); returns the result and rows (step, kinetic + rotational, ebond, fictitious,
+    total)."""
     m = mat
     script = HEAD + READ_DATA.format(file=str(data)) + f"""
 bond_style rbsn/aniso
@@ -44,6 +45,7 @@ variable lz atom 1e-8*sin(37.719*id+3)
 velocity all create 2e16 4321 loop geom
 set group all angmom v_lx v_ly v_lz
 fix 1 all nve/grain
+{f"fix damp all damping/cundall {damp} {damp}" if damp else ""}
 thermo_style custom step v_kin ebond f_fs v_etot
 thermo_modify format float %.15g norm no
 run 0 post no
