@@ -56,7 +56,7 @@ static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE), fmode_used(-1),
+    Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0),
     nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), wstats{0, 0, 0, 0}, avec(nullptr),
@@ -139,9 +139,9 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   global_freq = 1;
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
-  // the largest of the forms (the form is settled in init(); packs send what it needs)
-  comm_forward = MAX(6 + NGL, NTS + 6);
-  comm_reverse = NACC_SYM;
+  nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
+  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 6 : 6);
+  comm_reverse = nacc;
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
     error->warning(FLERR,
@@ -194,16 +194,6 @@ void FixFictitiousStress::init()
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
   if (bond->fracture_on) bond->defer_groupbit = groupbit;
-  if (fmode != fmode_used) {
-    // a later run may settle on another form: the per-grain arrays are sized for it
-    memory->destroy(acc);
-    memory->destroy(sf);
-    memory->destroy(gl);
-    memory->destroy(ts);
-    nmax = 0;
-    fmode_used = fmode;
-  }
-  nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on)
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
                    "with broken facets use the least-squares estimator, whose forces are not in "

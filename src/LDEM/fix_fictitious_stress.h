@@ -63,7 +63,6 @@ class FixFictitiousStress : public Fix {
   LDEM::TIStiffness C;
   double E_R;
   int fmode;          // FORCE_SYMMETRIC, FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
-  int fmode_used;     // the form the per-grain arrays are sized for
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds
   int nmax;
