@@ -232,7 +232,22 @@ def test_bad_constants(box, tmp_path, consts, message):
     assert re.search(message, res.error_message() or ""), res.error_message()
 
 
-@pytest.mark.parametrize("force", ["average", "compact"])
+@pytest.mark.parametrize("extra,message", [
+    ("force bogus", r"force must be 'average', 'symmetric', 'compact' or 'lever', not bogus"),
+    ("cond 0.5", r"cond must be > 1"),
+    ("axis 0 0 0", r"axis must be a non-zero vector"),
+    ("wobble 1", r"Unknown fix fictitious-stress keyword wobble"),
+])
+def test_bad_keywords(box, tmp_path, extra, message):
+    import re
+    script = HEAD + READ_DATA.format(file=str(box)) + "\nbond_style rbsn/aniso\nbond_coeff * 50e9\n" + \
+        fix_line(PL, (0, 0, 1), extra) + "run 0\n"
+    res = run_lammps(script, tmp_path, timeout=60)
+    assert res.returncode != 0
+    assert re.search(message, res.error_message() or ""), res.error_message()
+
+
+@pytest.mark.parametrize("force", ["average", "compact", "symmetric"])
 def test_parallel(box, tmp_path, force):
     """With the fictitious stress: the forces of one state are the same on 1 and 2 ranks
     (1e-13), and after 100 steps 1 vs 2 ranks, newton bond on and off agree as closely as
