@@ -73,7 +73,9 @@ class FixFictitiousStress : public Fix {
   double **ts;        // per grain (symmetric form): T (9, lab, row-major) and the estimator
                       // used (1: shared weights, 2: least squares, 0: none)
   double **wbuf;      // per grain, while the weights are handed to the bond records
-  int comm_stage;     // what the forward communication carries (0: the step's data)
+  int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
+                      // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
+                      // 3 its damage flags
   int nacc;           // accumulator values per grain
   int fwd_sigma;      // symmetric form: the forward communication also carries sf
   bigint nskipped;    // grains without a usable strain estimate (last step)
