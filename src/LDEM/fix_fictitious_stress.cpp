@@ -59,7 +59,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0),
     nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
-    nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), wstats{0, 0, 0, 0}, avec(nullptr),
+    nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), avec(nullptr),
     bond(nullptr)
 {
   if (narg < 8)
@@ -338,6 +338,45 @@ static inline void lsq_tally(double *s, double w, const double *u, const double 
     }
 }
 
+/* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
+   R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame), with D the
+   current vector from A's nucleus to B's; the reference vectors are h n and
+   -h n_B. */
+static inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
+                                 const double *Ra, const double *Rb, double *uA, double *uB)
+{
+  double NA[3], NB[3], D[3];
+  rbsn::matvec(Ra, rec + REC_PA, NA);
+  rbsn::matvec(Rb, rec + REC_PB, NB);
+  for (int k = 0; k < 3; k++) D[k] = (xb[k] + NB[k]) - (xa[k] + NA[k]);
+  const double h = rec[REC_H];
+  for (int k = 0; k < 3; k++) {
+    uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
+    uB[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) + h * rec[REC_NB + k];
+  }
+}
+
+// G = S M^-1 of the least-squares estimator and its strain e = sym(G)
+static inline void lsq_strain(const double *S, const double *Mi, double *G, double *e)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      G[3 * p + q] = S[3 * p] * Mi[q] + S[3 * p + 1] * Mi[3 + q] + S[3 * p + 2] * Mi[6 + q];
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+}
+
+// a symmetric 3x3 tensor (row-major) as xx yy zz xy xz yz
+static inline void to_voigt(const double *t, double *v)
+{
+  v[0] = t[0];
+  v[1] = t[4];
+  v[2] = t[8];
+  v[3] = t[1];
+  v[4] = t[2];
+  v[5] = t[5];
+}
+
 /* ----------------------------------------------------------------------
    strain estimate per grain (corotational least squares on nucleus
    displacements, in the grain's body frame) and its fictitious stress
@@ -373,31 +412,16 @@ void FixFictitiousStress::compute_strain_and_stress()
       if (newton || b < nlocal) acc[b][ACC_BROKEN] += 1.0;
       continue;
     }
-    const double w = rec[REC_KA];    // A/h
-    double NA[3], NB[3], D[3];
-    rbsn::matvec(rot[a], rec + REC_PA, NA);
-    rbsn::matvec(rot[b], rec + REC_PB, NB);
-    for (int k = 0; k < 3; k++) D[k] = (x[b][k] + NB[k]) - (x[a][k] + NA[k]);
-    const double h = rec[REC_H];
+    const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
+    double uA[3], uB[3], d0[3];
+    nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
     if (newton || a < nlocal) {
-      // A's frame: reference offset h n, current R_A^T D
-      const double *Ra = rot[a];
-      double d0[3], u[3];
-      for (int k = 0; k < 3; k++) {
-        d0[k] = h * rec[REC_N + k];
-        u[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - d0[k];
-      }
-      lsq_tally(acc[a], w, u, d0);
+      for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
+      lsq_tally(acc[a], w, uA, d0);
     }
     if (newton || b < nlocal) {
-      // B's frame: reference offset -h n_B, current -R_B^T D
-      const double *Rb = rot[b];
-      double d0[3], u[3];
-      for (int k = 0; k < 3; k++) {
-        d0[k] = -h * rec[REC_NB + k];
-        u[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) - d0[k];
-      }
-      lsq_tally(acc[b], w, u, d0);
+      for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
+      lsq_tally(acc[b], w, uB, d0);
     }
   }
   if (newton) {
@@ -420,25 +444,15 @@ void FixFictitiousStress::compute_strain_and_stress()
       skipped++;
       continue;
     }
-    double G[9];
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++)
-        G[3 * p + q] = S[3 * p] * Mi[q] + S[3 * p + 1] * Mi[3 + q] + S[3 * p + 2] * Mi[6 + q];
-    double e[9], s[9];
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+    double G[9], e[9], s[9];
+    lsq_strain(S, Mi, G, e);
     ti_stress(C, avec->axis[i], e, E_R, s);
     for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * s[k];
     // to the lab frame: R s R^T
     const double *R = rot[i];
     double sl[9];
     rbsn::rotate_tensor(R, s, sl);
-    sf[i][0] = sl[0];
-    sf[i][1] = sl[4];
-    sf[i][2] = sl[8];
-    sf[i][3] = sl[1];
-    sf[i][4] = sl[2];
-    sf[i][5] = sl[5];
+    to_voigt(sl, sf[i]);
     if (compact) {
       // lab-frame gradient R G R^T and axis R a: the facets correct the normal part of G
       double *g = gl[i];
@@ -447,7 +461,7 @@ void FixFictitiousStress::compute_strain_and_stress()
       g[GL_OK] = 1.0;
     }
   }
-  MPI_Allreduce(&skipped, &nskipped, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  nskipped = skipped;
   comm->forward_comm(this);    // sf: 6 values per grain (+ gl: 13 with force compact)
 }
 
@@ -479,7 +493,7 @@ void FixFictitiousStress::setup_weights()
   const int nlocal = atom->nlocal;
   tagint *tag = atom->tag;
   std::vector<EstimatorWeights> W(nlocal);
-  bigint st[4] = {0, 0, 0, 0};
+  bigint st[4] = {0, 0, 0, 0}, wstats[4];    // cells, failed cells, shared, one-sided facets
   double resid = 0.0;
   int nfmax = 0;
   for (int i = 0; i < nlocal; i++) {
@@ -572,20 +586,6 @@ void FixFictitiousStress::compute_symmetric()
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
 
-  // the nucleus offset of B seen from A (A's frame, uA) and of A from B (B's frame, uB)
-  auto jumps = [&](const double *rec, int a, int b, double *uA, double *uB) {
-    double NA[3], NB[3], D[3];
-    rbsn::matvec(rot[a], rec + REC_PA, NA);
-    rbsn::matvec(rot[b], rec + REC_PB, NB);
-    for (int k = 0; k < 3; k++) D[k] = (x[b][k] + NB[k]) - (x[a][k] + NA[k]);
-    const double h = rec[REC_H];
-    const double *Ra = rot[a], *Rb = rot[b];
-    for (int k = 0; k < 3; k++) {
-      uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
-      uB[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) + h * rec[REC_NB + k];
-    }
-  };
-
   // pass 1: V eps = sym(sum u (x) g) of every grain whose bonds all have weights
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
@@ -606,7 +606,7 @@ void FixFictitiousStress::compute_symmetric()
       continue;
     }
     double uA[3], uB[3];
-    jumps(rec, a, b, uA, uB);
+    nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
     if (ta) {
       double *s = acc[a];
       if (rec[REC_GOKA] == 1.0) {
@@ -658,7 +658,7 @@ void FixFictitiousStress::compute_symmetric()
       if (frac && rec[REC_STATE] != BOND_INTACT) continue;
       const double w = rec[REC_KA], h = rec[REC_H];
       double uA[3], uB[3], d0[3];
-      jumps(rec, a, b, uA, uB);
+      nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
       if (la) {
         for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
         lsq_tally(acc[a] + SYM_S, w, uA, d0);
@@ -696,11 +696,7 @@ void FixFictitiousStress::compute_symmetric()
       }
       lsq++;
       double G[9];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          G[3 * p + q] = SL[3 * p] * Mi[q] + SL[3 * p + 1] * Mi[3 + q] + SL[3 * p + 2] * Mi[6 + q];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+      lsq_strain(SL, Mi, G, e);
     } else {
       const double iV = 0.5 / V;
       const double *SG = A + SYM_SG;
@@ -709,42 +705,26 @@ void FixFictitiousStress::compute_symmetric()
     }
     ti_stress(C, avec->axis[i], e, E_R, s);
     for (int k = 0; k < 9; k++) elocal += 0.5 * V * e[k] * s[k];
+    // the fictitious stress in the lab frame (sf: the facet tractions of the rupture
+    // check), and T = R s R^T, or R s R^T R V M^-1 R^T for least squares
     const double *R = rot[i];
-    {
-      // the fictitious stress in the lab frame: the facet tractions of the rupture check
-      double sl[9];
-      rbsn::rotate_tensor(R, s, sl);
-      sf[i][0] = sl[0];
-      sf[i][1] = sl[4];
-      sf[i][2] = sl[8];
-      sf[i][3] = sl[1];
-      sf[i][4] = sl[2];
-      sf[i][5] = sl[5];
-    }
+    double sl[9];
+    rbsn::rotate_tensor(R, s, sl);
+    to_voigt(sl, sf[i]);
     if (est == EST_SHARED) {
-      rbsn::rotate_tensor(R, s, T);    // R s R^T
+      for (int k = 0; k < 9; k++) T[k] = sl[k];
     } else {
-      // R s V M^-1 R^T
-      double sm[9];
+      double VMi[9], ml[9];
+      for (int k = 0; k < 9; k++) VMi[k] = V * Mi[k];
+      rbsn::rotate_tensor(R, VMi, ml);
       for (int p = 0; p < 3; p++)
         for (int q = 0; q < 3; q++)
-          sm[3 * p + q] =
-              V * (s[3 * p] * Mi[q] + s[3 * p + 1] * Mi[3 + q] + s[3 * p + 2] * Mi[6 + q]);
-      double tmp[9];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          tmp[3 * p + q] = R[3 * p] * sm[q] + R[3 * p + 1] * sm[3 + q] + R[3 * p + 2] * sm[6 + q];
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          T[3 * p + q] = tmp[3 * p] * R[3 * q] + tmp[3 * p + 1] * R[3 * q + 1] +
-              tmp[3 * p + 2] * R[3 * q + 2];
+          T[3 * p + q] = sl[3 * p] * ml[q] + sl[3 * p + 1] * ml[3 + q] + sl[3 * p + 2] * ml[6 + q];
     }
     T[TS_MODE] = est;
   }
-  bigint in[2] = {skipped, lsq}, out[2];
-  MPI_Allreduce(in, out, 2, MPI_LMP_BIGINT, MPI_SUM, world);
-  nskipped = out[0];
-  nlsq = out[1];
+  nskipped = skipped;
+  nlsq = lsq;
   fwd_sigma = frac;
   comm->forward_comm(this);    // ts: 10 values per grain (+ 6 of sf with fracture)
 }
@@ -1050,7 +1030,10 @@ double FixFictitiousStress::compute_scalar()
 
 double FixFictitiousStress::compute_vector(int k)
 {
-  return (double) (k == 0 ? nskipped : nlsq);
+  // this rank's counts of the last step, summed only when asked for
+  bigint mine = k == 0 ? nskipped : nlsq, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  return (double) all;
 }
 
 int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,

@@ -78,10 +78,9 @@ class FixFictitiousStress : public Fix {
                       // 3 its damage flags
   int nacc;           // accumulator values per grain
   int fwd_sigma;      // symmetric form: the forward communication also carries sf
-  bigint nskipped;    // grains without a usable strain estimate (last step)
-  bigint nlsq;        // grains with the least-squares estimate (symmetric form, last step)
+  bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
+  bigint nlsq;        // this rank's grains with the least-squares estimate (symmetric form)
   double elocal;      // fictitious strain energy of this rank's grains (last step)
-  bigint wstats[4];   // weights: cells, failed cells, shared facets, one-sided facets
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 

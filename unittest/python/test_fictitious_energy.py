@@ -7,15 +7,10 @@ bench/rbsn/energy_conservation.py for the tables of doc/fictitious_stress.md.
 import numpy as np
 import pytest
 
+import tilab
 from ldemtest import READ_DATA, run_lammps, run_voronoi
 
-HEAD = """units si
-atom_style grain
-atom_modify map array
-boundary s s s
-comm_modify vel yes cutoff 0.02
-special_bonds lj 0 1 1 coul 0 1 1
-"""
+HEAD = tilab.HEAD.format(cut=0.02)
 # (constants, E_R): Asan gneiss with (E1+E2)/2; E2/E1 = 10 with E_R = 2 lambda_min(C)
 MATERIALS = {
     "asan": (dict(E1=54.4e9, E2=68.3e9, G12=17.1e9, nu12=0.2, nu23=0.3), 61.35e9),
