@@ -19,6 +19,17 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+# ---- sanitizers: tools/ldem test --sanitize configures a separate build with this on ---
+option(LDEM_SANITIZE "Build LAMMPS, LDEM, the pre-processor and the tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(LDEM_SANITIZE)
+  # every translation unit, LAMMPS' own included, so that an overrun of a buffer LAMMPS
+  # allocates (exchange, border, restart) is caught where it happens; any UB report aborts
+  set(LDEM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+      -fno-sanitize-recover=all)
+  add_compile_options(${LDEM_SANITIZER_FLAGS})
+  add_link_options(${LDEM_SANITIZER_FLAGS})
+endif()
+
 # ---- LAMMPS itself, with the packages LDEM combines with ------------------------------
 set(BUILD_MPI ON CACHE BOOL "" FORCE)
 set(BUILD_SHARED_LIBS ON CACHE BOOL "liblammps.so, needed by LAMMPS' Python module" FORCE)

@@ -390,6 +390,80 @@ int AtomVecGrain::pack_restart_bonus(int i, double *buf)
   return pack_shape(shape[i], buf);
 }
 
+/* ----------------------------------------------------------------------
+   one grain's record of a restart file, checked before AtomVec::unpack_restart
+   writes it into the per-atom arrays: LAMMPS' generic reader trusts the counts
+   in the record (the number of bonds sizes a loop that writes bond_type[i][k],
+   the record size one that writes atom->extra[i][k]), so a corrupt file would
+   write past those arrays, and a coordinate of 1e300 would make Domain::remap()
+   loop for ever.  Layout (fields_restart): size, x[3], tag, type, mask, image,
+   v[3], num_bond, bond_type[nb], bond_atom[nb], radius, rmass, omega[3],
+   angmom[3], quat[4], inertia[3], volume, axis[3], polyhedron, fix extras.
+------------------------------------------------------------------------- */
+
+int AtomVecGrain::unpack_restart(double *buf)
+{
+  auto damaged = [&](const std::string &what) {
+    error->one(FLERR, "read_restart: a grain record of the restart file is damaged: {} "
+               "(truncated or corrupt restart file)", what);
+  };
+  auto finite = [&](int from, int n, const char *name) {
+    for (int k = from; k < from + n; k++)
+      if (!std::isfinite(buf[k])) damaged(fmt::format("its {} is {}", name, buf[k]));
+  };
+  const double size = buf[0];
+  if (!(size >= 32.0 && size < 1e8) || size != floor(size))
+    damaged(fmt::format("its length is {}", size));
+  finite(1, 3, "position");
+  const tagint id = (tagint) ubuf(buf[4]).i;
+  if (id <= 0 || id > MAXTAGINT) damaged(fmt::format("its atom ID is {}", id));
+  const int itype = (int) ubuf(buf[5]).i;
+  if (itype < 1 || itype > atom->ntypes)
+    damaged(fmt::format("grain {} has atom type {} of {}", id, itype, atom->ntypes));
+  // a coordinate far outside the box (shrink-wrapped boxes hold every grain; periodic
+  // images lie within a skin of the box) would hang the remap into the box
+  for (int d = 0; d < 3; d++) {
+    const double prd = domain->boxhi[d] - domain->boxlo[d];
+    if (!(buf[1 + d] > domain->boxlo[d] - 10.0 * prd && buf[1 + d] < domain->boxhi[d] + 10.0 * prd))
+      damaged(fmt::format("grain {} lies at {} along axis {}, far outside the box [{}, {}]", id,
+                          buf[1 + d], d, domain->boxlo[d], domain->boxhi[d]));
+  }
+  finite(8, 3, "velocity");
+  const bigint nb = (bigint) ubuf(buf[11]).i;
+  if (nb < 0 || nb > atom->bond_per_atom)
+    damaged(fmt::format("grain {} has {} bonds, the most a grain has in this file is {}", id, nb,
+                        atom->bond_per_atom));
+  for (int k = 0; k < nb; k++) {
+    const int t = (int) ubuf(buf[12 + k]).i;
+    const tagint j = (tagint) ubuf(buf[12 + nb + k]).i;
+    if (t < 1 || t > atom->nbondtypes || j <= 0 || j > MAXTAGINT)
+      damaged(fmt::format("bond {} of grain {} has type {} and partner {}", k, id, t, j));
+  }
+  const int m = 12 + 2 * (int) nb;
+  finite(m, 19, "radius, mass, omega, angular momentum, quaternion, inertia, volume or axis");
+  if (!(buf[m] > 0.0 && buf[m + 1] > 0.0 && buf[m + 12] > 0.0 && buf[m + 13] > 0.0 &&
+        buf[m + 14] > 0.0 && buf[m + 15] > 0.0))
+    damaged(fmt::format("grain {} has a non-positive radius, mass, moment or volume", id));
+  const double qn = buf[m + 8] * buf[m + 8] + buf[m + 9] * buf[m + 9] +
+      buf[m + 10] * buf[m + 10] + buf[m + 11] * buf[m + 11];
+  if (!(fabs(qn - 1.0) < 1e-6)) damaged(fmt::format("grain {} has a quaternion of norm {}", id, sqrt(qn)));
+  // the polyhedron, then the fixes' per-atom values: at most the columns atom->extra has
+  const int ms = m + 19;
+  const double nshape = buf[ms];
+  if (!(nshape >= 2.0 && ms + 1 + nshape <= size))
+    damaged(fmt::format("the polyhedron of grain {} claims {} values of a record of {}", id,
+                        nshape, size));
+  Shape probe;
+  const int mshape = unpack_shape(probe, &buf[ms]);
+  if (mshape < 0 || ms + mshape > size)
+    damaged(fmt::format("the polyhedron of grain {} does not decode", id));
+  const double nextra = size - (ms + mshape);
+  if (nextra > atom->nextra_store)
+    damaged(fmt::format("grain {} carries {} values for fixes, the file has room for {}", id,
+                        nextra, atom->nextra_store));
+  return AtomVec::unpack_restart(buf);
+}
+
 int AtomVecGrain::unpack_restart_bonus(int ilocal, double *buf)
 {
   if ((int) shape.size() <= ilocal) shape.resize(atom->nmax);

@@ -52,6 +52,7 @@ class AtomVecGrain : virtual public AtomVec {
   int unpack_exchange_bonus(int, double *) override;
   int size_restart_bonus() override;
   int pack_restart_bonus(int, double *) override;
+  int unpack_restart(double *) override;
   int unpack_restart_bonus(int, double *) override;
   void create_atom_post(int) override;
   void pack_restart_pre(int) override;

@@ -218,6 +218,9 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
         error->one(FLERR, "Grains section: the cleavage-plane normal of grain {} has length {}, "
                    "not 1", itag, an);
       for (int k = 0; k < 3; k++) av->inertia[i][k] = v[k];
+      // a quaternion of unit norm to round-off is taken as written (normalizing it again
+      // would move it by an ulp, and write_data + read_data would not give back the state)
+      if (fabs(qn - 1.0) < 1e-14) qn = 1.0;
       for (int k = 0; k < 4; k++) quat[i][k] = v[3 + k] / qn;
       // cleavage normal: lab frame in the file, body frame in memory
       const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);

@@ -7,21 +7,22 @@ mutations (a line deleted, duplicated or truncated, two lines swapped, a header 
 changed by one, a number replaced by 0, -1, 1e300, 1e-300, nan, inf, a huge integer or a
 word) and runs LAMMPS on it.  Every run must end either normally or with a LAMMPS ERROR
 message within the time limit; a signal, a run without an ERROR line and a non-zero
-status, or a hang is a finding, and its input is kept in OUT/findings/.
+status, a hang or a sanitizer report is a finding (fuzzlib.py), and its input is kept in
+OUT/findings/.
 
     fuzz_data.py --build build --cases 2000 --out fuzz_out [--seed 1]
 """
 import argparse
-import json
 import os
 import random
 import re
 import subprocess
 import sys
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
+sys.path.insert(0, HERE)
+from fuzzlib import Tally, run_case  # noqa: E402
 
 SCRIPT = """units si
 atom_style grain
@@ -81,7 +82,6 @@ def main():
     from ldemtest import cube_lattice
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
-    os.makedirs(os.path.join(out, "findings"), exist_ok=True)
     work = os.path.join(out, "work")
     os.makedirs(work, exist_ok=True)
     subprocess.run([f"{build}/ldem-voronoi", "--box", "0.02", "0.02", "0.02", "--grains", "30",
@@ -92,10 +92,7 @@ def main():
         f.write(SCRIPT)
     env = dict(os.environ, LD_LIBRARY_PATH=build)
     rng = random.Random(args.seed)
-    tally = {"ok": 0, "error": 0, "finding": 0}
-    kinds = {}
-    findings = []
-    t0 = time.time()
+    tally = Tally(out)
     for case in range(args.cases):
         base = rng.choice(sorted(bases))
         lines, kind = mutate(bases[base], rng)
@@ -105,34 +102,14 @@ def main():
         text = "\n".join(lines)
         with open(os.path.join(work, "case.data"), "w") as f:
             f.write(text)
-        try:
-            res = subprocess.run([f"{build}/lmp", "-in", "in.case", "-log", "none"], cwd=work,
-                                 capture_output=True, text=True, timeout=args.timeout, env=env)
-            output = res.stdout + res.stderr
-            if res.returncode == 0:
-                verdict = "ok"
-            elif res.returncode > 0 and "ERROR" in output:
-                verdict = "error"
-            else:
-                verdict = "finding"
-        except subprocess.TimeoutExpired:
-            verdict, output = "finding", "timeout"
-        tally[verdict] += 1
-        kinds.setdefault(kind.split("+")[0], {"ok": 0, "error": 0, "finding": 0})[verdict] += 1
-        if verdict == "finding":
-            name = os.path.join(out, "findings", f"case{case}_{base}.data")
-            with open(name, "w") as f:
+        verdict, output = run_case([f"{build}/lmp", "-in", "in.case", "-log", "none"], work,
+                                   args.timeout, "ERROR", env)
+
+        def save(path, text=text):
+            with open(path + f"_{base}.data", "w") as f:
                 f.write(text)
-            findings.append(dict(case=case, base=base, kind=kind, rc=getattr(res, "returncode", None)
-                                 if output != "timeout" else "timeout", tail=output[-400:]))
-    summary = dict(cases=args.cases, seed=args.seed, tally=tally, by_mutation=kinds,
-                   findings=findings, seconds=round(time.time() - t0, 1))
-    with open(os.path.join(out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
-    print(json.dumps({k: summary[k] for k in ("cases", "tally", "seconds")}))
-    for fd in findings[:20]:
-        print("FINDING", fd["case"], fd["base"], fd["kind"], fd["rc"], fd["tail"][-200:].replace("\n", " | "))
-    return 1 if findings else 0
+        tally.add(case, kind, verdict, output, save)
+    return tally.finish(cases=args.cases, seed=args.seed, fuzzer="data")
 
 
 if __name__ == "__main__":

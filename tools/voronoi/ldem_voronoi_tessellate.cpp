@@ -319,9 +319,25 @@ Neighbours delaunay_neighbours(const std::vector<Vec3> &seeds)
   if ((int) dt.number_of_vertices() != n)
     throw std::runtime_error("ldem-voronoi: " + std::to_string(n - (int) dt.number_of_vertices()) +
                              " coincident seed(s); cannot tessellate");
-  if (dt.dimension() != 3)
-    throw std::runtime_error("ldem-voronoi: the seeds are coplanar (Delaunay dimension " +
-                             std::to_string(dt.dimension()) + ")");
+  if (dt.dimension() < 3) {
+    // coplanar seeds (one layer of grains, two or three grains) or collinear ones: the
+    // cells are prisms through the specimen, and the edges of the 2D (1D) Delaunay
+    // triangulation are the candidate neighbours
+    std::vector<std::vector<int>> adj(n);
+    for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
+      const int a = e->first->vertex(e->second)->info();
+      const int b = e->first->vertex(e->third)->info();
+      adj[a].push_back(b);
+      adj[b].push_back(a);
+    }
+    Neighbours nb;
+    nb.beg.assign(n + 1, 0);
+    for (int i = 0; i < n; i++) {
+      nb.nbr.insert(nb.nbr.end(), adj[i].begin(), adj[i].end());
+      nb.beg[i + 1] = nb.nbr.size();
+    }
+    return nb;
+  }
 
   // neighbours from the finite cells (iterating the finite cells is much
   // cheaper than CGAL's finite-edge iterator; every finite edge belongs to a

@@ -23,7 +23,7 @@ namespace {
 
 const char *USAGE =
     "usage: ldem-voronoi (--box LX LY LZ | --cylinder D H [--sides M] [--prism equal-area|inscribed])\n"
-    "                    (--grains N | --grain-size L | --lattice NX NY NZ)\n"
+    "                    (--grains N | --grain-size L | --lattice NX NY NZ | --seeds FILE)\n"
     "                    [--grade X Y Z R0 RATIO [GROWTH]]\n"
     "                    [--seed S] [--lloyd K] [--density RHO]\n"
     "                    [--cleavage-dip DELTA --cleavage-dipdir OMEGA |\n"
@@ -36,6 +36,43 @@ const char *USAGE =
 {
   std::fprintf(stderr, "ldem-voronoi: ERROR: %s\n%s", msg.c_str(), USAGE);
   std::exit(1);
+}
+
+/* the nuclei given by the user: one "x y z" per line (the specimen's frame: centred on
+   the origin, the cylinder's axis along z); '#' starts a comment */
+std::vector<Vec3> read_seeds(const std::string &path, const Domain &dom)
+{
+  FILE *fp = std::fopen(path.c_str(), "r");
+  if (!fp) fail("--seeds: cannot read " + path);
+  std::vector<Vec3> seeds;
+  char line[4096];
+  int lineno = 0;
+  while (std::fgets(line, sizeof(line), fp)) {
+    lineno++;
+    if (char *c = std::strchr(line, '#')) *c = '\0';
+    double v[3];
+    char extra[2];
+    const int n = std::sscanf(line, "%lf %lf %lf %1s", &v[0], &v[1], &v[2], extra);
+    if (n <= 0) continue;    // blank line
+    const std::string where = "--seeds " + path + " line " + std::to_string(lineno);
+    if (n != 3) {
+      std::fclose(fp);
+      fail(where + ": expected three numbers x y z");
+    }
+    const Vec3 x(v[0], v[1], v[2]);
+    if (!x.allFinite() || !dom.inside(x)) {
+      std::fclose(fp);
+      fail(where + ": the seed lies outside the specimen (which is centred on the origin)");
+    }
+    seeds.push_back(x);
+    if (seeds.size() > 100000000) {
+      std::fclose(fp);
+      fail("--seeds: more than 1e8 seeds");
+    }
+  }
+  std::fclose(fp);
+  if (seeds.size() < 2) fail("--seeds: " + path + " gives fewer than 2 seeds");
+  return seeds;
 }
 
 double to_double(const std::string &opt, const char *s)
@@ -96,13 +133,13 @@ static int run(int argc, char **argv)
   int sides = 64;
   bool inscribed = false;
   std::uint64_t seed = 12345;
-  int lloyd = 10, threads = 0;
+  int lloyd = -1, threads = 0;    // lloyd: 10, or 0 with --seeds (the nuclei as given)
   GrainOptions gopt;
   bool have_types = false;
   bool have_dip = false, have_dipdir = false, have_angle = false, have_axis = false;
   double dip = 0.0, dipdir = 0.0, cangle = 0.0;
   char caxis = 'x';
-  std::string out, vtk, fractions;
+  std::string out, vtk, fractions, seeds_file;
   bool have_grade = false;
   Grading grade;
 
@@ -150,19 +187,19 @@ static int run(int argc, char **argv)
         fail("--prism must be equal-area or inscribed");
     } else if (a == "--grains") {
       need(1);
-      if (have_n) fail("give one of --grains / --grain-size / --lattice");
+      if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
       ngrains = to_int(a, argv[++i]);
       if (ngrains < 2) fail("--grains must be at least 2");
       if (ngrains > 100000000) fail("--grains too large");
       have_n = true;
     } else if (a == "--grain-size") {
       need(1);
-      if (have_n) fail("give one of --grains / --grain-size / --lattice");
+      if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
       grain_size = positive(a, to_double(a, argv[++i]));
       have_n = true;
     } else if (a == "--lattice") {
       need(3);
-      if (have_n) fail("give one of --grains / --grain-size / --lattice");
+      if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
       for (int k = 0; k < 3; k++) {
         const long long m = to_int(a, argv[i + 1 + k]);
         if (m < 1 || m > 10000) fail("--lattice counts must be between 1 and 10000");
@@ -171,6 +208,11 @@ static int run(int argc, char **argv)
       if ((long long) lat[0] * lat[1] * lat[2] < 2) fail("--lattice needs at least 2 grains");
       have_n = true;
       i += 3;
+    } else if (a == "--seeds") {
+      need(1);
+      if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
+      seeds_file = argv[++i];
+      have_n = true;
     } else if (a == "--grade") {
       // X Y Z R0 RATIO, then GROWTH if the next argument is a number (an
       // option or a file name never is)
@@ -250,7 +292,8 @@ static int run(int argc, char **argv)
   }
 
   if (!have_domain) fail("no specimen: give --box LX LY LZ or --cylinder D H");
-  if (!have_n) fail("no grain count: give --grains N, --grain-size L or --lattice NX NY NZ");
+  if (!have_n)
+    fail("no grain count: give --grains N, --grain-size L, --lattice NX NY NZ or --seeds FILE");
   if (out.empty()) fail("no output file: give -o FILE.data");
   if (dom.kind == Domain::CYLINDER) {
     dom.sides = sides;
@@ -311,7 +354,10 @@ static int run(int argc, char **argv)
   gopt.seed = seed;
 
   std::vector<Vec3> seeds;
-  if (lat[0] > 0)
+  if (!seeds_file.empty()) {
+    if (have_grade) fail("--grade draws the seeds; it cannot be combined with --seeds");
+    seeds = read_seeds(seeds_file, dom);
+  } else if (lat[0] > 0)
     seeds = lattice_seeds(dom, lat[0], lat[1], lat[2]);
   else if (have_grade) {
     // --grain-size L is the finest size s0; --grains N fixes s0 through the
@@ -351,7 +397,7 @@ static int run(int argc, char **argv)
   double t_grains = 0.0, t_write = 0.0, t_vtk = 0.0;
   try {
     TessellateOptions topt;
-    topt.lloyd = lloyd;
+    topt.lloyd = lloyd >= 0 ? lloyd : (seeds_file.empty() ? 10 : 0);
     topt.threads = threads;
     if (have_grade) topt.grading = grade;
     tess = tessellate(dom, seeds, topt);

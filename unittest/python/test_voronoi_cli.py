@@ -1,5 +1,6 @@
 """ldem-voronoi on bad command lines: an error that names the problem, promptly (a hang
 is a failure: each run has a 60 s limit), and no output file where there should be none."""
+import os
 import subprocess
 
 import pytest
@@ -34,6 +35,44 @@ def test_bad_command_line(tmp_path, args, message):
     assert not out.exists() or out.stat().st_size == 0
 
 
+SEEDS = [
+    ("0 0 0\n0.1 0 0\n", "line 2: the seed lies outside the specimen"),
+    ("0 0 0\n0.001 0.002\n", "line 2: expected three numbers x y z"),
+    ("0 0 0\n0.001 0.002 0.003 4\n", "line 2: expected three numbers x y z"),
+    ("# one seed\n0 0 0\n", "gives fewer than 2 seeds"),
+    ("0 0 0\nnan 0 0\n", "line 2: the seed lies outside the specimen"),
+    ("0 0 0\n0.001 0 0\n0 0 0\n", "coincident seed"),
+]
+
+
+@pytest.mark.parametrize("text,message", SEEDS)
+def test_bad_seeds_file(tmp_path, text, message):
+    (tmp_path / "s.txt").write_text(text)
+    res = subprocess.run([VORONOI, "--box", "0.02", "0.02", "0.02", "--seeds", "s.txt", "-o",
+                          "g.data"], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0
+    assert message in res.stderr, res.stderr
+
+
+def test_seeds_file_gives_the_nuclei_as_written(tmp_path):
+    """--seeds without --lloyd keeps the nuclei: a 2 x 1 x 1 pair of seeds in a 2:1:1 box
+    gives two cubes whose centroids are the seeds (two seeds are collinear: the
+    tessellation takes its neighbours from the 1D Delaunay triangulation)."""
+    (tmp_path / "s.txt").write_text("-0.005 0 0  # left\n0.005 0 0\n")
+    res = subprocess.run([VORONOI, "--box", "0.02", "0.01", "0.01", "--seeds", "s.txt", "-o",
+                          "g.data", "-q"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 0, res.stderr
+    from ldemtest import parse_data
+    _, sec = parse_data(tmp_path / "g.data")
+    xs = sorted(float(a[5]) for a in sec["Atoms"])
+    assert xs == pytest.approx([-0.005, 0.005], abs=1e-15)
+    assert [float(a[2]) for a in sec["Atoms"]] == pytest.approx([1e-6, 1e-6], rel=1e-12)
+
+
+@pytest.mark.skipif(os.environ.get("LDEM_SANITIZE") == "1",
+                    reason="AddressSanitizer reserves terabytes of address space: no run fits "
+                    "under an address-space limit")
 def test_more_grains_than_memory_is_an_error(tmp_path):
     import resource
 
@@ -44,3 +83,21 @@ def test_more_grains_than_memory_is_an_error(tmp_path):
                          preexec_fn=limit)
     assert res.returncode == 1
     assert "out of memory" in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("args,grains,bonds", [
+    (["--box", "0.05", "0.05", "0.01", "--lattice", "5", "5", "1", "--lloyd", "0"], 25, 40),
+    (["--box", "0.05", "0.05", "0.05", "--grains", "3"], 3, 3),
+    (["--box", "0.05", "0.05", "0.05", "--grains", "2"], 2, 1)])
+def test_coplanar_and_collinear_seeds_tessellate(tmp_path, args, grains, bonds):
+    """One layer of grains (coplanar seeds) and two or three grains (collinear or coplanar
+    seeds, whatever the draw) used to stop with 'the seeds are coplanar'."""
+    res = subprocess.run([VORONOI] + args + ["-o", "g.data", "-q"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    from ldemtest import parse_data
+    h, sec = parse_data(tmp_path / "g.data")
+    assert h["atoms"] == grains and h["bonds"] == bonds
+    V = sum(float(a[2]) for a in sec["Atoms"])
+    L = [float(v) for v in args[1:4]]
+    assert V == pytest.approx(L[0] * L[1] * L[2], rel=1e-12)
