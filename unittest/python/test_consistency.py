@@ -234,16 +234,21 @@ dump d all custom 50 own.dump id c_own
 dump_modify d sort id
 thermo_style custom step atoms bonds
 run 250
+# every grain jumps back across both cuts at once (LAMMPS' irregular communication)
+displace_atoms all move -0.03 0 0 units box
+run 50
 write_dump all custom final.dump id x y z vx vy vz fx fy fz tqx tqy tqz modify sort id format float %.17g
 """
 
 
 def test_a_grain_with_44_bonds_migrates_through_three_ranks(tmp_path):
     """The exchange buffer must hold the largest grain with all its bonds' records (47
-    values per bond slot): a grain with 44 faces, each a bond, carried by a rigid
+    values per bond slot; without them in AtomVecGrain's maxexchange this run dies of heap
+    corruption in the jump back): a grain with 44 faces, each a bond, carried by a rigid
     translation (3000 m/s, 250 steps, plus a shear) across both cuts of a 3 x 1 x 1
-    processor grid, against the same run on 1 rank: every grain and bond kept, the same
-    velocities, forces and torques to 1e-9 (measured: 2e-11, 1.5e-10, 1.6e-10).  The
+    processor grid, then every grain at once back across both cuts (displace_atoms),
+    against the same run on 1 rank: every grain and bond kept, the same
+    velocities, forces and torques to 1e-9 (measured: 4e-11, 1.4e-10, 2.5e-10).  The
     tolerance is looser than the matrix's 1e-10 because the round-off of a nucleus
     jump is that of the coordinates (up to 30 mm here), over 250 steps instead of 40."""
     seeds = np.vstack([[0.0, 0.0, 0.0], fibonacci_sphere(44, 0.0025),
@@ -262,15 +267,17 @@ def test_a_grain_with_44_bonds_migrates_through_three_ranks(tmp_path):
         (d / "big.data").write_text((tmp_path / "big.data").read_text())
         res = run_lammps(MIGRATE.format(newton=newton, grid=grid), d, nprocs=n)
         assert res.returncode == 0, res.output[-3000:]
-        last = thermo_rows(res.log)[250]
+        last = thermo_rows(res.log)[300]
         assert int(last[0]) == len(seeds) and int(last[1]) == len(sec["Bonds"])
         out[(n, newton)] = np.loadtxt(d / "final.dump", skiprows=9)
         if n == 3:
             owners = [int(l.split()[1]) for l in (d / "own.dump").read_text().splitlines()
                       if l.startswith("1 ")]
-            assert owners[0] == 0 and owners[-1] == 2 and 1 in owners, owners
+            # steps 0, 50, ..., 250 on ranks 0 -> 1 -> 2; 300: jumped back and moved on to 1
+            assert owners[0] == 0 and 1 in owners[1:5] and owners[5] == 2, owners
+            assert len(owners) == 7 and owners[6] == 1, owners
     ref = out[(1, "on")]
-    assert ref[0, 1] > 0.01          # grain 1 ended on the third rank's side
+    assert -0.01 < ref[0, 1] < 0.0      # grain 1 is on the middle rank's side again
     for key in ((3, "on"), (3, "off")):
         got = out[key]
         for name, cols in (("velocity", slice(4, 7)), ("force", slice(7, 10)),

@@ -17,7 +17,7 @@ import numpy as np
 import ldemtest
 from ldemtest import READ_DATA, run_voronoi
 
-STEPS = 1_000_000
+STEPS = int(os.environ.get("LDEM_SOAK_STEPS", 1_000_000))
 SCRIPT = """units si
 atom_style grain
 atom_modify map array
