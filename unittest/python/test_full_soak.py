@@ -9,6 +9,7 @@ memory of lmp, sampled every second, does not grow once the run is under way (le
 1 MB between 20 % and 100 % of the run: LDEM allocates only at setup and when a bond
 breaks or a grain splits, and here nothing breaks)."""
 import os
+import re
 import subprocess
 import time
 
@@ -78,8 +79,8 @@ def test_soak(tmp_path):
     assert proc.returncode == 0, out[-3000:]
     wall = time.time() - t0
     log = (tmp_path / "log.lammps").read_text()
-    rows = np.array([[float(v) for v in l.split()] for l in log.splitlines()
-                     if l.strip() and l.split()[0].isdigit() and len(l.split()) == 5])
+    num = re.compile(r"^\s*\d+(\s+[-+]?(\d|nan|inf)[-+.\deE]*){4}\s*$", re.I)
+    rows = np.array([[float(v) for v in l.split()] for l in log.splitlines() if num.match(l)])
     rows = rows[rows[:, 0] > 0]
     assert len(rows) >= 100, log[-2000:]
     assert np.isfinite(rows).all()
@@ -88,16 +89,17 @@ def test_soak(tmp_path):
     half = rows[:, 0] >= STEPS / 2
     z0 = zc[0]
     settle = abs(zc[-1] - z0) + 1e-30
-    assert W[-1] > 0                                 # the specimen is loaded
+    assert abs(W[-1]) > 0     # the specimen is loaded (W: the fictitious part, any sign)
     assert np.ptp(zc[half]) <= 1e-9 * max(settle, 1e-6), (np.ptp(zc[half]), settle)
-    assert np.ptp(W[half]) <= 1e-9 * W[-1], (np.ptp(W[half]), W[-1])
-    assert ke[-1] <= 1e-12 * W[-1] + 1e-30
+    assert np.ptp(W[half]) <= 1e-9 * abs(W[-1]), (np.ptp(W[half]), W[-1])
+    assert ke[-1] <= 1e-12 * abs(W[-1]) + 1e-30
     t = np.array([r[0] for r in rss])
     m = np.array([r[1] for r in rss], float)
     late = m[t >= 0.2 * wall]
+    growth = late.max() - late[0]       # increase since 20 % (freeing at the end is no growth)
     print(f"soak: {STEPS} steps in {wall:.1f} s; RSS {m.min() / 1024:.1f} .. {m.max() / 1024:.1f} MB, "
-          f"growth after 20 %: {(late.max() - late.min()) / 1024:.3f} MB; zc drift in the second "
+          f"growth after 20 %: {growth / 1024:.3f} MB; zc drift in the second "
           f"half {np.ptp(zc[half]):.3e} m (settling {settle:.3e} m); energy {W[-1]:.6e} J, "
           f"its drift {np.ptp(W[half]):.3e} J; final ke {ke[-1]:.3e} J")
     assert len(late) >= 5
-    assert late.max() - late.min() < 1024, (late.min(), late.max())
+    assert growth < 1024, (late[0], late.max())
