@@ -43,7 +43,7 @@ def main():
                     values = [(k,) + tuple(v) for k, v in values.items()]
                 for row in values:
                     row = dict(zip(argnames if len(argnames) == len(row) else ["case", "edit", "message"], row))
-                    inp = row.get("line", row.get("args", row.get("consts", row.get("case"))))
+                    inp = row.get("line", row.get("args", row.get("consts", row.get("text", row.get("case")))))
                     print(f"| {name}.{fname} | {cell(inp)} | {cell(row['message'])} |")
                     n += 1
             # a dict of cases used through one parametrized name

@@ -372,3 +372,59 @@ write_restart c.restart
     assert head_b["vertices"] == head_a["vertices"] > 0
     assert head_b["faces"] == head_a["faces"] > 0
     assert_same_data(tmp_path / "cyl.data", tmp_path / "r2d.data")
+
+
+# ---------------------------------------------------------------------------
+# a damaged grain record in a restart file (LAMMPS' generic reader trusts its counts)
+
+DAMAGE = [
+    # (what, offset in doubles from the record start or 'shape', value packer, message)
+    ("record length", 0, ("d", 5.0), "its length is 5"),
+    ("bond count", 11, ("q", 10 ** 6), "has 1000000 bonds, the most a grain has"),
+    ("bond partner", 12 + 5, ("q", -4), "has type"),            # bond_atom[5] of 5+ bonds
+    ("atom type", 5, ("q", 7), "has atom type 7 of 1"),
+    ("quaternion", "quat", ("d", 3.0), "has a quaternion of norm"),
+    ("polyhedron", "shape+1", ("d", float("nan")), "does not decode"),
+]
+
+
+@pytest.mark.parametrize("what,where,value,message", DAMAGE)
+def test_a_damaged_restart_record_is_an_error(tmp_path, what, where, value, message):
+    """One value of grain 1's record in a restart file changed: a LAMMPS error naming the
+    grain record, not a write past the per-atom arrays (a bond count of 1e6 used to crash
+    in AtomVec::unpack_restart) or a grain with an empty polyhedron."""
+    import struct
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 2, 2, a=0.01))
+    res = run_lammps(ldemtest.LATTICE_HEAD + READ_DATA.format(file="lat.data") + """
+bond_style rbsn/aniso
+bond_coeff * 1e10
+write_dump all custom x.dump id x y z modify sort id format float %.17g
+write_restart lat.restart
+""", tmp_path)
+    assert res.returncode == 0, res.output[-3000:]
+    x1 = np.loadtxt(tmp_path / "x.dump", skiprows=9)[0, 1:4]
+    data = bytearray((tmp_path / "lat.restart").read_bytes())
+    pat = struct.pack("<3d", *x1)
+    # grain 1's record: its x, preceded by the record length, followed by its ID (1)
+    starts = []
+    k = data.find(pat)
+    while k >= 8:
+        size = struct.unpack("<d", data[k - 8:k])[0]
+        if 32 <= size < 1e5 and size == int(size) and \
+                struct.unpack("<q", data[k + 24:k + 32])[0] == 1:
+            starts.append(k - 8)
+        k = data.find(pat, k + 1)
+    assert len(starts) == 1, starts
+    start = starts[0]
+    nb = struct.unpack("<q", data[start + 88:start + 96])[0]
+    assert nb >= 3
+    ms = 12 + 2 * nb + 19                           # the polyhedron's encoding
+    off = {"quat": 12 + 2 * nb + 8, "shape+1": ms + 1}.get(where, where)
+    fmt, v = value
+    data[start + 8 * off:start + 8 * off + 8] = struct.pack("<" + fmt, v)
+    (tmp_path / "bad.restart").write_bytes(bytes(data))
+    res = run_lammps("read_restart bad.restart\n", tmp_path, name="in.bad")
+    assert res.returncode != 0
+    msg = res.error_message() or ""
+    assert "a grain record of the restart file is damaged" in msg and message in msg, \
+        res.output[-2000:]
