@@ -16,6 +16,7 @@
 #include "tokenizer.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -168,6 +169,7 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
       : strcmp(keyword, "Vertices") == 0             ? VERTICES
                                                      : FACES;
   if (atom->map_style == Atom::MAP_NONE) error->all(FLERR, "Fix {} requires an atom map", id);
+  if (section == GRAINS && !ids_checked) check_unique_ids();
 
   const int nlocal = atom->nlocal;
   double **x = atom->x;
@@ -284,6 +286,44 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
   if (nall != n)
     error->all(FLERR, "{} section of data file: {} of {} lines refer to grains that do not exist",
                keyword, n - nall, n);
+}
+
+/* ----------------------------------------------------------------------
+   LAMMPS checks only that the largest atom ID is not below the number of
+   atoms, so an ID given twice in the Atoms section (with another one left out)
+   would surface later as a Grains line without its grain.  On one rank the
+   atom map points at one of the atoms that share an ID; across ranks, when the
+   IDs should be 1..N, the sums of the IDs and of their squares (mod 2^64)
+   tell (one ID given twice and another missing change the first sum).
+------------------------------------------------------------------------- */
+
+void FixGrainData::check_unique_ids()
+{
+  ids_checked = 1;
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  tagint dup = 0;
+  for (int i = 0; i < nlocal && !dup; i++)
+    if (atom->map(tag[i]) != i) dup = tag[i];
+  tagint dupall;
+  MPI_Allreduce(&dup, &dupall, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+  if (dupall)
+    error->all(FLERR, "Atoms section of data file: grain ID {} is given twice", dupall);
+  if (atom->map_tag_max != atom->natoms) return;    // IDs with gaps: nothing more to tell
+  uint64_t s[2] = {0, 0}, sall[2];
+  for (int i = 0; i < nlocal; i++) {
+    const uint64_t t = (uint64_t) tag[i];
+    s[0] += t;
+    s[1] += t * t;
+  }
+  MPI_Allreduce(s, sall, 2, MPI_UINT64_T, MPI_SUM, world);
+  const unsigned __int128 n = (unsigned __int128) atom->natoms;
+  const uint64_t e1 = (uint64_t) (n * (n + 1) / 2);
+  const uint64_t e2 = (uint64_t) (n * (n + 1) * (2 * n + 1) / 6);
+  if (sall[0] != e1 || sall[1] != e2)
+    error->all(FLERR, "Atoms section of data file: the grain IDs are not unique (an ID is "
+               "given twice and another one is missing; the largest is {} for {} grains)",
+               atom->map_tag_max, atom->natoms);
 }
 
 /* ----------------------------------------------------------------------

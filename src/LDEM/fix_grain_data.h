@@ -71,6 +71,8 @@ class FixGrainData : public Fix {
   };
   std::map<std::pair<tagint, tagint>, Record> records;
   void read_records(int, char *, tagint);
+  void check_unique_ids();
+  int ids_checked = 0;
   static void ring_callback(int, char *, void *);
   class FixBondHistory *stored_history();
   class AtomVecGrain *avec();

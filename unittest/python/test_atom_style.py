@@ -267,6 +267,10 @@ BAD = {
                   r"face 0 has a nucleus distance h = 1e\+300"),
     "contact radius 1 m": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 4, "1.0")] + L[1:]),
                            r"its contact radius 1 .* exceeds twice the distance"),
+    "duplicate grain ID": (lambda t: edit_data(t, "Atoms", lambda L: [L[0], set_field(L[1], 0, L[0].split()[0])] + L[2:]),
+                           r"Atoms section of data file: grain ID 1 is given twice"),
+    "atom type out of range": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 1, "5")] + L[1:]),
+                               r"Invalid atom type"),
     "non-convex grain": (lambda t: nudge_vertex(t, 1e-6),
                          r"grain 1 is invalid: it is not convex: vertex 0 lies"),
 }
@@ -428,3 +432,17 @@ write_restart lat.restart
     msg = res.error_message() or ""
     assert "a grain record of the restart file is damaged" in msg and message in msg, \
         res.output[-2000:]
+
+
+def test_an_id_given_twice_on_two_ranks_is_an_error(tmp_path):
+    """Grain 6's line in the Atoms section given grain 1's ID: the two lie on different
+    ranks (a 2 x 1 x 1 grid), where no atom map sees both; LAMMPS' own check (largest ID
+    >= number of atoms) passes, the sums of the IDs do not."""
+    text = cube_lattice(3, 2, 2, a=0.01)
+    bad = edit_data(text, "Atoms", lambda L: L[:5] + [set_field(L[5], 0, "1")] + L[6:])
+    (tmp_path / "bad.data").write_text(bad)
+    res = run_lammps(HEAD + "processors 2 1 1\n" + READ_DATA.format(file="bad.data") +
+                     "\nbond_style zero\nbond_coeff *\nrun 0 post no\n", tmp_path, nprocs=2,
+                     timeout=60)
+    assert res.returncode != 0
+    assert "the grain IDs are not unique" in (res.error_message() or ""), res.output[-2000:]

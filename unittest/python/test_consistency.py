@@ -183,10 +183,13 @@ def test_matrix(specimen, workdir, scene, nprocs, newton, mode):
                            ("torque", slice(10, 13))):
             scale = np.abs(a[:, cols]).max()
             diff = np.abs(a[:, cols] - b[:, cols]).max() / scale
+            print(f"MATRIX {scene} {nprocs} {newton} {mode} {name} {diff:.3e}")
             assert diff <= 1e-10, (name, diff)
         return
     # fracture statistics
     broken_ref, broken = lr[2], lg[2]
+    print(f"MATRIX {scene} {nprocs} {newton} {mode} broken {broken:g} {broken_ref:g} "
+          f"atoms {lg[0]:g} {lr[0]:g} bonds {lg[1]:g} {lr[1]:g}")
     assert broken_ref > 10                       # the scene does fracture
     assert abs(broken - broken_ref) <= max(3, 0.05 * broken_ref), (broken, broken_ref)
     if scene == "split":
