@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 using namespace LAMMPS_NS;
 
@@ -213,10 +214,26 @@ std::string AtomVecGrain::check_shape(int i) const
     area += fp.area;
   }
   const LDEM::Vec3 closure = poly.area_vector_sum();
-  if (closure.norm() > 1e-8 * area)
+  if (closure.norm() > 1e-8 * area) {
+    // an edge that only one face uses is the rim of a hole: a face left out (the Faces
+    // count of the header one short drops the last face of the last grain) rather than
+    // a face turned the wrong way round
+    std::map<std::pair<int, int>, int> edges;
+    for (const auto &face : poly.faces)
+      for (std::size_t k = 0; k < face.v.size(); k++) {
+        const int a = face.v[k], b = face.v[(k + 1) % face.v.size()];
+        edges[{std::min(a, b), std::max(a, b)}]++;
+      }
+    int open = 0;
+    for (const auto &e : edges) open += e.second == 1;
+    if (open >= 3)
+      return fmt::format("its faces do not close: {} edges belong to one face only, so a face "
+                         "is missing (is the faces count in the header of the data file too "
+                         "small, or a line of the Faces section missing?)", open);
     return fmt::format("its faces do not close (|sum A n| = {:.3g} of the surface area); check "
                        "the vertex order of the faces (counter-clockwise seen from outside)",
                        closure.norm() / area);
+  }
   const LDEM::MassProperties mp = poly.mass_properties();
   if (!(mp.volume > 0.0)) return fmt::format("its volume {} is not positive", mp.volume);
   if (fabs(mp.volume - volume[i]) > 1e-6 * volume[i])

@@ -271,6 +271,10 @@ BAD = {
                            r"Atoms section of data file: grain ID 1 is given twice"),
     "atom type out of range": (lambda t: edit_data(t, "Atoms", lambda L: [set_field(L[0], 1, "5")] + L[1:]),
                                r"Invalid atom type"),
+    "faces count one short": (lambda t: re.sub(r"^(\d+) faces$", lambda m: f"{int(m.group(1)) - 1} faces", t, count=1, flags=re.M),
+                              r"grain 12 is invalid: its faces do not close: \d+ edges belong to one face only, so a face is missing"),
+    "vertices count one short": (lambda t: re.sub(r"^(\d+) vertices$", lambda m: f"{int(m.group(1)) - 1} vertices", t, count=1, flags=re.M),
+                                 r"Unknown identifier in data file: 12 7 "),
     "non-convex grain": (lambda t: nudge_vertex(t, 1e-6),
                          r"grain 1 is invalid: it is not convex: vertex 0 lies"),
 }
