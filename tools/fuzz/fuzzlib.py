@@ -25,13 +25,14 @@ import subprocess
 import time
 
 
-def sanitizer_reports():
-    """The sanitizer report files that exist now (empty without a sanitizer build)."""
+def sanitizer_reports(pid):
+    """The sanitizer report files of process pid (log_path.PID; none without a sanitizer
+    build): reports of other processes running at the same time are theirs."""
     files = set()
     for var in ("ASAN_OPTIONS", "UBSAN_OPTIONS"):
         m = re.search(r"log_path=([^:]+)", os.environ.get(var, ""))
         if m:
-            files.update(glob.glob(m.group(1) + "*"))
+            files.update(glob.glob(f"{m.group(1)}.{pid}"))
     return files
 
 
@@ -62,7 +63,6 @@ def where(output):
 def run_case(cmd, cwd, timeout, message, env=None):
     """Run one case; returns (verdict, output) with verdict 'ok', 'error', 'upstream' or
     'finding'."""
-    before = sanitizer_reports()
     proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, env=env, errors="replace")
     try:
@@ -80,7 +80,7 @@ def run_case(cmd, cwd, timeout, message, env=None):
         output, _ = proc.communicate()
         verdict = "finding"
         output = f"no end within {timeout} s (hang); stack:\n{stack}\n" + output
-    new = sanitizer_reports() - before
+    new = sanitizer_reports(proc.pid)
     if new:
         verdict = "finding"
         for f in sorted(new):

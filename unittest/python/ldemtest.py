@@ -8,6 +8,13 @@ import re
 import subprocess
 import numpy as np
 
+# The sanitizer build (tools/ldem test --sanitize) preloads the sanitizer runtimes into this
+# Python process, which loads the instrumented liblammps.so.  Its children (lmp,
+# ldem-voronoi: linked with the runtimes; mpirun: not instrumented, and Open MPI's
+# launcher has reports of its own) must not inherit the preload.
+if os.environ.get("LDEM_SANITIZE") == "1":
+    os.environ.pop("LD_PRELOAD", None)
+
 LMP = os.environ.get("LDEM_LMP", "lmp")
 VORONOI = os.environ.get("LDEM_VORONOI", "ldem-voronoi")
 ROOT = os.environ.get("LDEM_ROOT", os.path.dirname(os.path.dirname(os.path.dirname(
