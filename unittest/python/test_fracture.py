@@ -225,6 +225,39 @@ def test_bad_fracture_input(tmp_path, line, message):
     assert message in (res.error_message() or ""), res.output[-1500:]
 
 
+BAD_COMMANDS = [
+    ("fix f all nve/grain 1", "it takes no arguments"),
+    ("compute c all rbsn/fracture 3", "it takes no arguments"),
+    ("compute c all grain/timestep contacts some", "must be 'broken' or 'all', not some"),
+    ("compute c all grain/timestep wobble 1", "Unknown compute grain/timestep keyword wobble"),
+    ("dump d all grain/vtk 10 g.pvtu", "must contain '*'"),
+    ("dump d all grain/vtk 10 g_*_%.pvtu", "remove '%'"),
+    ("dump d all grain/vtk 10 g_*.pvtu colour yes", "Unknown dump grain/vtk keyword colour"),
+    ("dump d all grain/vtk 10 g_*.pvtu stress nothere\nrun 0", "nothere is not a compute grain-stress"),
+    ("dump d all grain/vtk 10 g_*.pvtu split nothere\nrun 0", "nothere is not a fix cleavage-split"),
+]
+
+
+@pytest.mark.parametrize("line,message", BAD_COMMANDS)
+def test_bad_commands(tmp_path, line, message):
+    """fix nve/grain, compute rbsn/fracture, compute grain/timestep, dump grain/vtk."""
+    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
+    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
+                     f"\nbond_style rbsn/aniso\nbond_coeff * {E_R}\n{line}\n", tmp_path)
+    assert res.returncode != 0
+    assert message in (res.error_message() or ""), res.output[-1500:]
+
+
+def test_computes_need_their_bond_style(tmp_path):
+    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
+    for line, message in (("compute c all grain/timestep", "requires bond_style rbsn/aniso"),
+                          ("compute c all rbsn/fracture", "requires bond_style rbsn/aniso")):
+        res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
+                         f"\nbond_style zero\nbond_coeff *\n{line}\nrun 0\n", tmp_path)
+        assert res.returncode != 0
+        assert message in (res.error_message() or ""), res.output[-1500:]
+
+
 def test_bad_grain_stress_and_store_local(tmp_path):
     (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
     base = HEAD + ldemtest.READ_DATA.format(file="two.data") + "\n"
