@@ -12,7 +12,6 @@ OUT/findings/.
 
     fuzz_data.py --build build --cases 2000 --out fuzz_out [--seed 1]
 """
-import argparse
 import os
 import random
 import re
@@ -22,7 +21,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
 sys.path.insert(0, HERE)
-from fuzzlib import Tally, run_case  # noqa: E402
+from fuzzlib import Tally, arguments, run_case  # noqa: E402
 
 SCRIPT = """units si
 atom_style grain
@@ -72,18 +71,8 @@ def mutate(lines, rng):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--build", default="build")
-    ap.add_argument("--cases", type=int, default=2000)
-    ap.add_argument("--out", default="fuzz_out")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--timeout", type=float, default=30.0)
-    args = ap.parse_args()
+    args, build, out, work = arguments(__doc__, 2000, "fuzz_out", 30.0)
     from ldemtest import cube_lattice
-    build = os.path.abspath(args.build)
-    out = os.path.abspath(args.out)
-    work = os.path.join(out, "work")
-    os.makedirs(work, exist_ok=True)
     subprocess.run([f"{build}/ldem-voronoi", "--box", "0.02", "0.02", "0.02", "--grains", "30",
                     "--seed", "3", "--quiet", "-o", os.path.join(out, "vor.data")], check=True)
     bases = {"lattice": cube_lattice(3, 2, 2, a=0.01).split("\n"),

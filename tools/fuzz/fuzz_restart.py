@@ -14,7 +14,6 @@ OUT/findings/.
 
     fuzz_restart.py --build build --cases 1000 --out fuzz_restart [--seed 1]
 """
-import argparse
 import os
 import random
 import struct
@@ -23,7 +22,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from fuzzlib import Tally, run_case  # noqa: E402
+from fuzzlib import Tally, arguments, run_case  # noqa: E402
 
 HEAD = """units si
 atom_style grain
@@ -84,17 +83,7 @@ def mutate(data, rng):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--build", default="build")
-    ap.add_argument("--cases", type=int, default=1000)
-    ap.add_argument("--out", default="fuzz_restart")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--timeout", type=float, default=10.0)
-    args = ap.parse_args()
-    build = os.path.abspath(args.build)
-    out = os.path.abspath(args.out)
-    work = os.path.join(out, "work")
-    os.makedirs(work, exist_ok=True)
+    args, build, out, work = arguments(__doc__, 1000, "fuzz_restart", 10.0)
     env = dict(os.environ, LD_LIBRARY_PATH=build)
     subprocess.run([f"{build}/ldem-voronoi", "--box", "0.02", "0.02", "0.02", "--grains", "40",
                     "--seed", "5", "--cleavage-scatter", "60", "--quiet", "-o",

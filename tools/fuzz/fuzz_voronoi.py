@@ -15,7 +15,6 @@ one in test_voronoi_cli.py (the count limit, and running out of memory).
 
     fuzz_voronoi.py --build build --cases 1000 --out fuzz_voronoi [--seed 1]
 """
-import argparse
 import os
 import random
 import re
@@ -24,7 +23,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from fuzzlib import Tally, run_case  # noqa: E402
+from fuzzlib import Tally, arguments, run_case  # noqa: E402
 
 BAD = ["0", "-1", "nan", "inf", "-inf", "1e300", "1e-300", "abc", "", "1x", "0x10"]
 LENGTH = ["0.02", "0.03", "0.05", "1e-9", "1e-3"] + BAD
@@ -88,17 +87,7 @@ def command(rng):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--build", default="build")
-    ap.add_argument("--cases", type=int, default=1000)
-    ap.add_argument("--out", default="fuzz_voronoi")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--timeout", type=float, default=60.0)
-    args = ap.parse_args()
-    build = os.path.abspath(args.build)
-    out = os.path.abspath(args.out)
-    work = os.path.join(out, "work")
-    os.makedirs(work, exist_ok=True)
+    args, build, out, work = arguments(__doc__, 1000, "fuzz_voronoi", 60.0)
     rng = random.Random(args.seed)
     tally = Tally(out)
     for case in range(args.cases):

@@ -17,12 +17,30 @@ atoms into the box) before it hands a record to the atom style, so a damaged len
 coordinate of 1e300 crashes or hangs it for every atom style; LDEM cannot guard code that
 runs before any of its own.
 """
+import argparse
 import glob
 import json
 import os
 import re
 import subprocess
 import time
+
+
+def arguments(doc, cases, out, timeout):
+    """The command line every fuzzer takes; returns (args, build, out, work) with the
+    directories absolute and OUT/work created."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
+    ap.add_argument("--build", default="build", help="the build directory (lmp, ldem-voronoi)")
+    ap.add_argument("--cases", type=int, default=cases)
+    ap.add_argument("--out", default=out)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timeout", type=float, default=timeout, help="seconds per case")
+    args = ap.parse_args()
+    build = os.path.abspath(args.build)
+    outdir = os.path.abspath(args.out)
+    work = os.path.join(outdir, "work")
+    os.makedirs(work, exist_ok=True)
+    return args, build, outdir, work
 
 
 def sanitizer_reports(pid):
