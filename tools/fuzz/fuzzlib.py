@@ -15,7 +15,10 @@ ReadRestart::command is counted apart, as 'upstream': LAMMPS' restart reader use
 record lengths and coordinates of the per-atom section (to skip records and to remap
 atoms into the box) before it hands a record to the atom style, so a damaged length or a
 coordinate of 1e300 crashes or hangs it for every atom style; LDEM cannot guard code that
-runs before any of its own.
+runs before any of its own.  (Under AddressSanitizer the same reader also shows a read past
+a buffer in ReadRestart::check_eof_magic() on a damaged end of file.)  A case's sanitizer
+report is moved out of the report directory into the case's findings (OUT/findings/*.out),
+so that the sanitizer run's own check sees only reports the fuzzers did not judge.
 """
 import argparse
 import glob
@@ -100,10 +103,13 @@ def run_case(cmd, cwd, timeout, message, env=None):
         output = f"no end within {timeout} s (hang); stack:\n{stack}\n" + output
     new = sanitizer_reports(proc.pid)
     if new:
+        # the report becomes part of the case (kept with its input by Tally.add), so that
+        # the sanitizer run's own check counts what the fuzzer did not judge
         verdict = "finding"
         for f in sorted(new):
             with open(f, errors="replace") as fp:
-                output += f"\nsanitizer report {f}:\n" + fp.read()[:6000]
+                output += f"\nsanitizer report {f}:\n" + fp.read()
+            os.remove(f)
     if verdict == "finding" and where(output) == "upstream":
         verdict = "upstream"
     return verdict, output
@@ -130,6 +136,8 @@ class Tally:
         if verdict in ("finding", "upstream"):
             path = os.path.join(self.findings_dir, f"{verdict}{case}")
             save(path)
+            with open(path + ".out", "w") as f:
+                f.write(output)
             self.findings.append(dict(case=case, kind=kind, verdict=verdict, input=path,
                                       tail=output[-2500:]))
 
