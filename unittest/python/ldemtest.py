@@ -68,6 +68,16 @@ def run_lammps(script, workdir, nprocs=1, timeout=600, name="in.test"):
     return LammpsResult(proc, log)
 
 
+def thermo_rows(log):
+    """The thermo lines of a LAMMPS log: {step: [values]} (a later line of the same step
+    replaces an earlier one; nan and inf are read, so that a test can see them)."""
+    num = r"[-+]?(?:nan|inf|[0-9.][-+0-9.eE]*)"
+    rows = {}
+    for m in re.finditer(rf"^[ \t]*(\d+)((?:[ \t]+{num})+)[ \t]*$", log, re.M | re.I):
+        rows[int(m.group(1))] = [float(v) for v in m.group(2).split()]
+    return rows
+
+
 def run_voronoi(args, workdir, timeout=600):
     proc = subprocess.run([VORONOI] + [str(a) for a in args], cwd=workdir, capture_output=True,
                           text=True, timeout=timeout)

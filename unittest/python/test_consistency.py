@@ -20,12 +20,11 @@ What must hold, against the 1-rank, newton-on, uninterrupted run:
   doubled bond: the bond count equals the number of distinct grain pairs in the Bonds
   section written at the end, and it is the initial count plus what the splits added).
 """
-import re
 
 import numpy as np
 import pytest
 
-from ldemtest import READ_DATA, parse_data, run_lammps, run_voronoi
+from ldemtest import READ_DATA, parse_data, run_lammps, run_voronoi, thermo_rows
 
 L = 0.03                      # specimen edge (m)
 E_R = 60e9
@@ -113,14 +112,6 @@ def second_part(scene, newton, mode):
                 thermo(scene) + f"run {STEPS}\n" + FINAL)
     return (head(newton) + "bond_style rbsn/aniso\n" + READ.format(file="mid.data") +
             f"\nreset_timestep {STEPS}\n" + setup_commands(scene) + thermo(scene) + f"run {STEPS}\n" + FINAL)
-
-
-def thermo_rows(log):
-    """The thermo lines of a log: {step: [values]}."""
-    rows = {}
-    for m in re.finditer(r"^[ \t]*(\d+)((?:[ \t]+[-+0-9.eE]+)+)[ \t]*$", log, re.M):
-        rows[int(m.group(1))] = [float(v) for v in m.group(2).split()]
-    return rows
 
 
 def bond_pairs(path):

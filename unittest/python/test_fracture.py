@@ -216,13 +216,18 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("line,message", BAD)
-def test_bad_fracture_input(tmp_path, line, message):
+def assert_two_cubes_error(tmp_path, commands, message):
+    """Two cube grains, then commands: a LAMMPS error whose message holds message."""
     (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
-    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
-                     f"\nbond_style rbsn/aniso\n{line}\nrun 0\n", tmp_path)
+    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") + "\n" + commands,
+                     tmp_path)
     assert res.returncode != 0
     assert message in (res.error_message() or ""), res.output[-1500:]
+
+
+@pytest.mark.parametrize("line,message", BAD)
+def test_bad_fracture_input(tmp_path, line, message):
+    assert_two_cubes_error(tmp_path, f"bond_style rbsn/aniso\n{line}\nrun 0\n", message)
 
 
 BAD_COMMANDS = [
@@ -241,21 +246,14 @@ BAD_COMMANDS = [
 @pytest.mark.parametrize("line,message", BAD_COMMANDS)
 def test_bad_commands(tmp_path, line, message):
     """fix nve/grain, compute rbsn/fracture, compute grain/timestep, dump grain/vtk."""
-    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
-    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
-                     f"\nbond_style rbsn/aniso\nbond_coeff * {E_R}\n{line}\n", tmp_path)
-    assert res.returncode != 0
-    assert message in (res.error_message() or ""), res.output[-1500:]
+    assert_two_cubes_error(tmp_path, f"bond_style rbsn/aniso\nbond_coeff * {E_R}\n{line}\n",
+                           message)
 
 
-def test_computes_need_their_bond_style(tmp_path):
-    (tmp_path / "two.data").write_text(cube_lattice(2, 1, 1, a=A))
-    for line, message in (("compute c all grain/timestep", "requires bond_style rbsn/aniso"),
-                          ("compute c all rbsn/fracture", "requires bond_style rbsn/aniso")):
-        res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="two.data") +
-                         f"\nbond_style zero\nbond_coeff *\n{line}\nrun 0\n", tmp_path)
-        assert res.returncode != 0
-        assert message in (res.error_message() or ""), res.output[-1500:]
+@pytest.mark.parametrize("line", ["compute c all grain/timestep", "compute c all rbsn/fracture"])
+def test_computes_need_their_bond_style(tmp_path, line):
+    assert_two_cubes_error(tmp_path, f"bond_style zero\nbond_coeff *\n{line}\nrun 0\n",
+                           "requires bond_style rbsn/aniso")
 
 
 def test_bad_grain_stress_and_store_local(tmp_path):

@@ -9,14 +9,13 @@ memory of lmp, sampled every second, does not grow once the run is under way (le
 1 MB between 20 % and 100 % of the run: LDEM allocates only at setup and when a bond
 breaks or a grain splits, and here nothing breaks)."""
 import os
-import re
 import subprocess
 import time
 
 import numpy as np
 
 import ldemtest
-from ldemtest import READ_DATA, run_voronoi
+from ldemtest import READ_DATA, run_voronoi, thermo_rows
 
 STEPS = int(os.environ.get("LDEM_SOAK_STEPS", 1_000_000))
 SCRIPT = """units si
@@ -79,9 +78,8 @@ def test_soak(tmp_path):
     assert proc.returncode == 0, out[-3000:]
     wall = time.time() - t0
     log = (tmp_path / "log.lammps").read_text()
-    num = re.compile(r"^\s*\d+(\s+[-+]?(\d|nan|inf)[-+.\deE]*){4}\s*$", re.I)
-    rows = np.array([[float(v) for v in l.split()] for l in log.splitlines() if num.match(l)])
-    rows = rows[rows[:, 0] > 0]
+    rows = np.array([[step] + v for step, v in sorted(thermo_rows(log).items())
+                     if len(v) == 4 and step > 0])
     assert len(rows) >= 100, log[-2000:]
     assert np.isfinite(rows).all()
     ke, W, zc = rows[:, 2], rows[:, 3], rows[:, 4]

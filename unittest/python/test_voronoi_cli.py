@@ -5,7 +5,7 @@ import subprocess
 
 import pytest
 
-from ldemtest import VORONOI
+from ldemtest import VORONOI, parse_data
 
 BAD = [
     (["--box", "1", "1e-9", "1", "--grains", "50"], "too thin"),
@@ -63,7 +63,6 @@ def test_seeds_file_gives_the_nuclei_as_written(tmp_path):
                           "g.data", "-q"], cwd=tmp_path, capture_output=True, text=True,
                          timeout=60)
     assert res.returncode == 0, res.stderr
-    from ldemtest import parse_data
     _, sec = parse_data(tmp_path / "g.data")
     xs = sorted(float(a[5]) for a in sec["Atoms"])
     assert xs == pytest.approx([-0.005, 0.005], abs=1e-15)
@@ -95,7 +94,6 @@ def test_coplanar_and_collinear_seeds_tessellate(tmp_path, args, grains, bonds):
     res = subprocess.run([VORONOI] + args + ["-o", "g.data", "-q"], cwd=tmp_path,
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr
-    from ldemtest import parse_data
     h, sec = parse_data(tmp_path / "g.data")
     assert h["atoms"] == grains and h["bonds"] == bonds
     V = sum(float(a[2]) for a in sec["Atoms"])
