@@ -34,7 +34,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 
 # Asan gneiss (Table 1 of the paper; formulas in doc/cleavage_split.md 1 and doc/validation.md)
 RHO = 2500.0
-E1, E2, G12, NU12 = 54.4e9, 68.3e9, 17.1e9, 0.2
+E1, E2, G12, NU12, NU23 = 54.4e9, 68.3e9, 17.1e9, 0.2, 0.3
 C_BOND, PHI_BOND = 59.8e6, math.radians(21.9)
 C_CLEAV, PHI_CLEAV = 57.6e6, 0.0
 C0_BOND = 2 * C_BOND * math.cos(PHI_BOND) / (1 - math.sin(PHI_BOND))    # 176.98 MPa
@@ -52,6 +52,27 @@ def E_theory(beta_deg):
     b = math.radians(beta_deg)
     c, s = math.cos(b), math.sin(b)
     return 1.0 / (c**4 / E1 + s**4 / E2 + (1.0 / G12 - 2 * NU12 / E1) * s * s * c * c)
+
+
+def uniaxial_strain(beta_deg, sigma=1.0):
+    """Strain tensor (lab frame, z the load axis) of the TI solid under a uniaxial stress
+    sigma along z (tension positive), the cleavage normal n = (sin beta, 0, cos beta) as
+    ldem-voronoi --cleavage-axis y writes it.  eps[2, 2] sigma is 1/E(beta); 2 eps[0, 2]
+    is the shear strain gamma_xz that the inclined isotropy plane adds (zero at 0 and 90)."""
+    b = math.radians(beta_deg)
+    S = np.zeros((6, 6))                      # Voigt compliance, axis 1 = the plane's normal
+    S[0, 0], S[1, 1], S[2, 2] = 1 / E1, 1 / E2, 1 / E2
+    S[0, 1] = S[1, 0] = S[0, 2] = S[2, 0] = -NU12 / E1
+    S[1, 2] = S[2, 1] = -NU23 / E2
+    S[3, 3], S[4, 4], S[5, 5] = 2 * (1 + NU23) / E2, 1 / G12, 1 / G12
+    n = np.array([math.sin(b), 0.0, math.cos(b)])
+    t = np.array([0.0, 1.0, 0.0])
+    Q = np.array([n, t, np.cross(n, t)])      # rows: the material axes in the lab frame
+    sm = Q @ np.diag([0.0, 0.0, sigma]) @ Q.T
+    e = S @ np.array([sm[0, 0], sm[1, 1], sm[2, 2], sm[1, 2], sm[0, 2], sm[0, 1]])
+    em = np.array([[e[0], e[5] / 2, e[4] / 2], [e[5] / 2, e[1], e[3] / 2],
+                   [e[4] / 2, e[3] / 2, e[2]]])
+    return Q.T @ em @ Q
 
 
 def ucs_jaeger(beta_deg, C0):
@@ -102,6 +123,36 @@ def parse_run(beta, seed, np_, wall):
         t = re.search(r"Total wall time: (\d+):(\d+):(\d+)", log)
         wall = 3600 * int(t.group(1)) + 60 * int(t.group(2)) + int(t.group(3)) if t else float("nan")
     curve = np.genfromtxt(os.path.join(OUT, f"ucs_{tag}.csv"), delimiter=",", names=True)
+    # the elastic part of the loading (20-50 % of the peak, before it): the gauge section's
+    # shear compliance gamma_xz / sigma against TI theory (compression positive in the
+    # CSV, tension in uniaxial_strain), and the shear force between the platens over the
+    # axial one (median)
+    s = curve["stress_MPa"]
+    ipk = int(np.argmax(s))
+    elastic = (s > 0.2 * s[ipk]) & (s < 0.5 * s[ipk]) & (np.arange(len(s)) < ipk)
+    shear = dict(gamma_ratio=float("nan"), platen_shear=float("nan"))
+    if "gamma_gauge" in curve.dtype.names and elastic.sum() > 2:
+        g_th = -2 * uniaxial_strain(beta)[0, 2]
+        if abs(g_th) > 1e-15:
+            shear["gamma_ratio"] = float(np.polyfit(s[elastic] * 1e6, curve["gamma_gauge"][elastic],
+                                                    1)[0] / g_th)
+        shear["platen_shear"] = float(np.median(curve["shear_MPa"][elastic] / s[elastic]))
+    # where the grains split: the largest |z| of a parent's centroid (the specimen is
+    # centred on z = 0); the stress at the first split and the splits up to the peak
+    split_z, first_split = [], float("nan")
+    dump = os.path.join(OUT, f"splits_{tag}.dump")
+    if os.path.exists(dump):
+        with open(dump) as f:
+            entries = False
+            for line in f:
+                if line.startswith("ITEM:"):
+                    entries = line.startswith("ITEM: ENTRIES")
+                elif entries:
+                    split_z.append(abs(float(line.split()[6])))
+    nsplit = curve["split_tension"] + curve["split_shear"]
+    if nsplit.max() > 0:
+        first_split = float(s[np.argmax(nsplit > 0)] * 1e6)
+    shear["splits_to_peak"] = int(nsplit[ipk])
     return dict(beta=beta, seed=seed, E=float(m.group(1)) * 1e9, UCS=float(m.group(2)) * 1e6,
                 broken_tension=int(m.group(3)), broken_shear=int(m.group(4)),
                 intact=int(m.group(5)), steps=int(m.group(6)), vmax=float(m.group(8)),
@@ -110,6 +161,7 @@ def parse_run(beta, seed, np_, wall):
                 # every rupture sends its elastic rebound through the grains
                 vmax_prerupture=float(curve["vmax"][(curve["broken_tension"] +
                                                      curve["broken_shear"]) == 0].max()),
+                **shear, split_zmax=max(split_z, default=0.0), stress_first_split=first_split,
                 escaped=int(m.group(9)), split_tension=int(float(m.group(10))),
                 split_shear=int(float(m.group(11))), grains_end=int(m.group(12)),
                 curve=dict(strain_gauge=curve["strain_gauge"].tolist(),
@@ -222,14 +274,15 @@ def main():
     C0 = intact_strength(results)
     print(f"{'beta':>5} {'seed':>4} {'E GPa':>8} {'TI GPa':>8} {'err %':>6} {'UCS MPa':>8} "
           f"{'Jaeger':>7} {'err %':>6} {'tension':>7} {'shear':>6} {'splits':>6} "
-          f"{'vmax m/s':>8} {'wall s':>7}")
+          f"{'vmax m/s':>8} {'gxz/TI':>6} {'wall s':>7}")
     for r in results:
         err = 100 * (r["E"] / r["E_theory"] - 1)
         uj = ucs_jaeger(r["beta"], C0)
         print(f"{r['beta']:5g} {r['seed']:4d} {r['E'] / 1e9:8.2f} {r['E_theory'] / 1e9:8.2f} "
               f"{err:6.2f} {r['UCS'] / 1e6:8.1f} {uj / 1e6:7.1f} {100 * (r['UCS'] / uj - 1):6.1f} "
               f"{r['broken_tension']:7d} {r['broken_shear']:6d} "
-              f"{r['split_tension'] + r['split_shear']:6d} {r['vmax']:8.2f} {r['wall_s']:7.1f}")
+              f"{r['split_tension'] + r['split_shear']:6d} {r['vmax']:8.2f} "
+              f"{r.get('gamma_ratio', float('nan')):6.3f} {r['wall_s']:7.1f}")
     if len(seeds) > 1 or reference:
         Um, Em = mean_by_beta(results, "UCS"), mean_by_beta(results, "E")
         print(f"mean of seeds {seeds}:")

@@ -1,13 +1,15 @@
 """examples/asan_ucs/in.asan_ucs: unconfined compression of Asan gneiss (the fracture issue).
 
 The driver runs beta = 0, 15, ..., 90 (1000 grains, one rank each, two side by side), with
-grains that split along their cleavage plane (fix cleavage-split, Table 1 strengths).
-Asserted: the apparent modulus within 1 % of the TI formula at every angle; along and
-across the cleavage plane (beta = 0, 90) the peak is that of the bonds, close to (and not
-above) their Mohr-Coulomb strength 2 c cos(phi) / (1 - sin(phi)) = 177 MPa, and no grain
-splits before the peak; where the plane can slip (30-60 degrees) grains split in shear and
-the strength follows Jaeger's plane-of-weakness curve (intact strength C0 = the model's mean
-at 0 and 90) within 12 %, lowest between 30 and 60 degrees; no grain faster than 10x the
+grains that split along their cleavage plane (fix cleavage-split, Table 1 strengths; not
+within 15 mm of the ends), between rigid platens that move axially and may translate
+sideways.  Asserted: the apparent modulus within 1 % of the TI formula at every angle; no
+shear force between the platens; along and across the cleavage plane
+(beta = 0, 90) the peak is that of the bonds, close to (and not above) their Mohr-Coulomb
+strength 2 c cos(phi) / (1 - sin(phi)) = 177 MPa, and no grain splits before it; at every
+angle the strength follows Jaeger's plane-of-weakness curve (intact strength C0 = the
+model's mean at 0 and 90) within 10 %, lowest between 30 and 60 degrees, where grains
+split in shear; no split within the margin of the ends; no grain faster than 10x the
 platen speed before the first rupture, and after it not faster than the elastic rebound
 allows, none outside the specimen; bonds broken in both modes; 1 vs 2 ranks at 45 degrees
 (with splits): peak within 3 %.
@@ -54,23 +56,39 @@ def test_along_and_across_the_plane_the_peak_is_the_bond_strength(sweep):
         assert r["UCS"] < 1.01 * run_ucs.C0_BOND, beta
         assert r["broken_tension"] > 0 and r["broken_shear"] > 0
     # the plane cannot slip: the bonds decide, within 10 % of their bound, and no grain
-    # splits in shear (a few split in tension after the peak, as the specimen comes apart)
+    # splits before the peak (a few split after it, as the specimen comes apart)
     for beta in (0, 90):
         assert sweep[beta]["UCS"] > 0.9 * run_ucs.C0_BOND, beta
-        assert sweep[beta]["split_shear"] == 0, beta
+        assert sweep[beta]["splits_to_peak"] == 0, beta
 
 
 def test_strength_follows_the_plane_of_weakness(sweep):
     C0 = 0.5 * (sweep[0]["UCS"] + sweep[90]["UCS"])
+    for beta, r in sweep.items():
+        assert r["UCS"] == pytest.approx(run_ucs.ucs_jaeger(beta, C0), rel=0.10), beta
     for beta in (30, 45, 60):
-        r = sweep[beta]
-        assert r["UCS"] == pytest.approx(run_ucs.ucs_jaeger(beta, C0), rel=0.12), beta
-        assert r["split_shear"] > 10, beta
+        assert sweep[beta]["split_shear"] > 10, beta
+        assert sweep[beta]["splits_to_peak"] > 0, beta     # the plane decides the peak
     # the U shape: the weakest orientation lies between 30 and 60 degrees, well below C0
-    # (without splitting the model gives 158 MPa at 45 degrees, 0.94 C0)
+    # (without splitting the model gives about 0.95 C0 at 45 degrees)
     weakest = min(sweep, key=lambda b: sweep[b]["UCS"])
     assert 30 <= weakest <= 60
     assert sweep[45]["UCS"] < 0.75 * C0
+
+
+def test_no_split_next_to_the_platens(sweep):
+    """split_margin (15 mm): no parent centroid within it of either end (z = +-67.5 mm;
+    the grains move by less than 0.3 mm before the run stops)."""
+    for beta, r in sweep.items():
+        assert r["split_zmax"] < 0.0675 - 0.015 + 0.0005, beta
+
+
+def test_the_platens_carry_no_shear_force(sweep):
+    """The platens slide sideways: over the elastic part of the loading the shear force
+    between them is under 0.1 % of the axial force (median; with platens fixed sideways
+    it is 1.3 % at 45 degrees on 300 grains)."""
+    for beta, r in sweep.items():
+        assert r["platen_shear"] < 1e-3, beta
 
 
 def test_no_grain_escapes(sweep):
