@@ -38,9 +38,10 @@ res = {k: [] for k in cases}
 for rep in range(args.repeat):
     for k, fix in cases.items():
         res[k].append(benchkit.timing(build, env, work, BASE.format(fix=fix), args.np))
-print(f"{args.grains} grains, {args.steps} steps, {args.np} rank(s); median of {args.repeat}")
+print(f"{args.grains} grains, {args.steps} steps, {args.np} rank(s); median of {args.repeat}\n")
+print("| case | Bond (ms/step) | Modify (ms/step) | loop (ms/step) |")
+print("|---|---|---|---|")
 base = statistics.median(r[2] for r in res["rbsn/aniso only"])
 for k, v in res.items():
-    b, m, l = (statistics.median(r[i] for r in v) for i in range(3))
-    print(f"  {k:34s} Bond {1e3 * b / args.steps:7.3f} ms/step  Modify {1e3 * m / args.steps:7.3f} "
-          f"ms/step  loop {1e3 * l / args.steps:7.3f} ms/step  ({l / base:.2f}x)")
+    b, m, l = (1e3 * statistics.median(r[i] for r in v) / args.steps for i in range(3))
+    print(f"| {k} | {b:.2f} | {m:.2f} | {l:.2f} ({l / (1e3 * base / args.steps):.2f}x) |")

@@ -38,8 +38,14 @@ res = {k: [] for k in cases}
 for rep in range(args.repeat):
     for k, (coeff, fix) in cases.items():
         res[k].append(benchkit.timing(build, env, work, BASE.format(coeff=coeff, fix=fix)))
-print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}")
+print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}\n")
+print("| case | Bond (ms/step) | Modify (ms/step) | loop (ms/step) |")
+print("|---|---|---|---|")
+loops = {}
 for k, v in res.items():
-    b, m, l = (statistics.median(r[i] for r in v) for i in range(3))
-    print(f"  {k:32s} Bond {1e3 * b / args.steps:7.3f} ms/step  Modify {1e3 * m / args.steps:7.3f} "
-          f"ms/step  loop {1e3 * l / args.steps:7.3f} ms/step")
+    b, m, l = (1e3 * statistics.median(r[i] for r in v) / args.steps for i in range(3))
+    loops[k] = l
+    ref = {"(b) breakable, none breaks": "(a) unbreakable",
+           "(c) breakable + fictitious": "(d) unbreakable + fictitious"}.get(k)
+    extra = f" ({100 * (l / loops[ref] - 1):+.0f} %)" if ref in loops else ""
+    print(f"| {k} | {b:.2f} | {m:.2f} | {l:.2f}{extra} |")

@@ -98,18 +98,19 @@ def bond_time(script, nranks):
 
 
 nb = len(bonds)
-print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} cores")
+print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} cores; "
+      f"median of {args.repeat}\n")
+print("| ranks | rbsn/aniso | bpm/rotational | ratio |")
+print("|---|---|---|---|")
 for nr in [int(r) for r in args.ranks.split(",")]:
     t = {"rbsn/aniso": [], "bpm/rotational": []}
     for rep in range(args.repeat):
         t["rbsn/aniso"].append(bond_time(RBSN, nr))
         t["bpm/rotational"].append(bond_time(BPM, nr))
-    res = {}
+    res, cell = {}, {}
     for k, v in t.items():
         tb = statistics.median(x[0] for x in v)
-        tl = statistics.median(x[1] for x in v)
         res[k] = nb * args.steps / tb
-        print(f"  {nr} rank(s)  {k:15s} Bond {tb:7.3f} s  loop {tl:7.3f} s  "
-              f"{res[k]:.3e} bond-steps/s")
-    print(f"  {nr} rank(s)  rbsn/aniso : bpm/rotational = "
-          f"{res['rbsn/aniso'] / res['bpm/rotational']:.2f}")
+        cell[k] = f"{res[k]:.2e} bond-steps/s (Bond {tb:.2f} s)"
+    print(f"| {nr} | {cell['rbsn/aniso']} | {cell['bpm/rotational']} | "
+          f"{res['rbsn/aniso'] / res['bpm/rotational']:.2f} |")

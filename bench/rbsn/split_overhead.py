@@ -54,12 +54,14 @@ for rep in range(args.repeat):
         m = re.search(r"^SPLITTIME (\S+) (\S+) (\S+)", text, re.M)
         if m:
             own[k].append(tuple(float(v) for v in m.groups()))
-print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}")
+print(f"{args.grains} grains, {args.steps} steps, 1 rank; median of {args.repeat}\n")
+print("| case | loop (ms/step) | vs (a) | grains at the end |")
+print("|---|---|---|---|")
 base = statistics.median(r[2] for r in res["(a) no fix cleavage-split"])
 for k, v in res.items():
     loop = statistics.median(r[2] for r in v)
-    print(f"  {k:32s} loop {1e3 * loop / args.steps:8.3f} ms/step  ({100 * (loop / base - 1):+5.1f} %)"
-          f"  grains at the end {atoms[k]}")
+    print(f"| {k} | {1e3 * loop / args.steps:.2f} | {100 * (loop / base - 1):+.1f} % | {atoms[k]} |")
+print("\nThe fix's own account (its vector elements 9 and 10):\n")
 for k, v in own.items():
     if not v:
         continue
@@ -67,7 +69,7 @@ for k, v in own.items():
     loop = statistics.median(r[2] for r in res[k])
     every = 10 if "every 10" in k else 50
     nchecks = args.steps // every
-    line = (f"  {k:32s} checks {tc:.3f} s = {100 * tc / loop:.2f} % of the loop, "
+    line = (f"* {k}: checks {tc:.3f} s = {100 * tc / loop:.2f} % of the loop, "
             f"{1e3 * tc / nchecks:.2f} ms per check")
     if ns > 0:
         line += f"; {ns:.0f} splits in {ts:.3f} s: {1e3 * ts / ns:.3f} ms per split"

@@ -16,10 +16,12 @@ import test_rbsn  # noqa: E402
 from ldemtest import run_voronoi  # noqa: E402
 
 work = pathlib.Path(tempfile.mkdtemp(prefix="ldem_stab_"))
-for spec, args in (("box 1000 (Lloyd 10)", ["--box", 0.05, 0.05, 0.05, "--grains", 1000]),
-                   ("box 1000 (no Lloyd)", ["--box", 0.05, 0.05, 0.05, "--grains", 1000,
+print("| specimen (1000 grains) | stable up to | unstable at |")
+print("|---|---|---|")
+for spec, args in (("box, 10 Lloyd iterations", ["--box", 0.05, 0.05, 0.05, "--grains", 1000]),
+                   ("box, no Lloyd relaxation", ["--box", 0.05, 0.05, 0.05, "--grains", 1000,
                                             "--lloyd", 0]),
-                   ("cylinder 54x135 mm 1000", ["--cylinder", 0.054, 0.135, "--grains", 1000])):
+                   ("cylinder 54 x 135 mm", ["--cylinder", 0.054, 0.135, "--grains", 1000])):
     run_voronoi(args + ["--seed", 3, "-o", "s.data"], work)
     last_ok = None
     for c in np.arange(1.0, 3.01, 0.1):
@@ -30,4 +32,4 @@ for spec, args in (("box 1000 (Lloyd 10)", ["--box", 0.05, 0.05, 0.05, "--grains
         if bad:
             break
         last_ok = c
-    print(f"{spec}: stable up to {last_ok:.1f} x estimate, unstable at {c:.1f} x", flush=True)
+    print(f"| {spec} | {last_ok:.1f}x | {c:.1f}x |", flush=True)
