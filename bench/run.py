@@ -15,7 +15,7 @@ touched: read a regenerated table against the prose with its date in mind (git d
 what moved).  The pre-processor's page, doc/voronoi_performance.md, is regenerated as a
 whole by its own part (`voronoi`).
 
-    bench/run.py --build build                  # every part (about 1.5 hours on 2 cores)
+    bench/run.py --build build                  # every part (about 1.5 hours on 2 cores, estimated)
     bench/run.py --build build rbsn fictitious  # some parts
     bench/run.py --list
 """
@@ -38,7 +38,7 @@ PARTS = {
     "fracture": ("rbsn/fracture_overhead.py", ["--grains", "10000", "--steps", "500", "--repeat", "3"], "3 min"),
     "split": ("rbsn/split_overhead.py", ["--grains", "10000", "--steps", "1000", "--repeat", "3"], "8 min"),
     "scale": ("scale/scale.py", ["--sizes", "1000", "10000", "100000", "1000000", "--ranks", "1", "2",
-                                 "--steps", "100", "--features", "100000"], "40 min"),
+                                 "--steps", "100", "--features", "100000"], "29 min, measured"),
     "stability": ("rbsn/stability.py", [], "10 min"),
     "alpha": ("rbsn/alpha_table.py", [], "3 min"),
     "voronoi": ("voronoi/run.py", [], "5 min"),

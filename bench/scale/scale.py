@@ -45,16 +45,25 @@ os.makedirs(work, exist_ok=True)
 env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            LD_LIBRARY_PATH=build)
 
-TIME = ["/usr/bin/time", "-f", "TIME %e %M"]          # wall (s), peak RSS (kB)
+TIMES = os.path.join(work, "times.txt")
+# wall (s), peak RSS (kB) of every process (each MPI rank appends its own line)
+TIME = ["/usr/bin/time", "-a", "-o", TIMES, "-f", "%e %M"]
 
 
 def timed(cmd, cwd):
     """Run cmd under /usr/bin/time; returns (stdout+stderr, [(wall, rss_MB) per process])."""
-    p = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    if os.path.exists(TIMES):
+        os.remove(TIMES)
+    p = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True,
+                       stdin=subprocess.DEVNULL)
     text = p.stdout + p.stderr
     if p.returncode:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{text[-3000:]}")
-    return text, [(float(w), int(k) / 1024) for w, k in re.findall(r"^TIME (\S+) (\d+)", text, re.M)]
+    with open(TIMES) as f:
+        t = [(float(w), int(k) / 1024) for w, k in re.findall(r"^(\S+) (\d+)$", f.read(), re.M)]
+    if not t:
+        raise RuntimeError(f"no /usr/bin/time report in {TIMES}")
+    return text, t
 
 
 def specimen(n):
