@@ -40,7 +40,7 @@ PARTS = {
     "scale": ("scale/scale.py", ["--sizes", "1000", "10000", "100000", "1000000", "--ranks", "1", "2",
                                  "--steps", "100", "--features", "100000"], "29 min, measured"),
     "stability": ("rbsn/stability.py", [], "10 min"),
-    "alpha": ("rbsn/alpha_table.py", [], "3 min"),
+    "alpha": ("rbsn/alpha_table.py", [], "3 min, measured"),
     "voronoi": ("voronoi/run.py", [], "5 min"),
 }
 
@@ -104,7 +104,7 @@ def main():
         run = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True)
         if run.returncode:
             raise SystemExit(f"{p} failed:\n{run.stdout[-3000:]}{run.stderr[-3000:]}")
-        shown = f"bench/{script} {' '.join(a)}"
+        shown = f"bench/{script} {' '.join(a)}".strip()
         head = (f"*Measured {stamp} by `tools/ldem bench {p}` (`{shown}`, {time.time() - t0:.0f} s) "
                 f"on {machine()}; load average {load} at the start.*\n\n")
         body = head + "\n".join(l for l in run.stdout.splitlines() if not l.startswith("{"))
