@@ -107,7 +107,7 @@ def main():
         shown = f"bench/{script} {' '.join(a)}".strip()
         head = (f"*Measured {stamp} by `tools/ldem bench {p}` (`{shown}`, {time.time() - t0:.0f} s) "
                 f"on {machine()}; load average {load} at the start.*\n\n")
-        body = head + "\n".join(l for l in run.stdout.splitlines() if not l.startswith("{"))
+        body = head + run.stdout
         with open(os.path.join(out, f"{p}.md"), "w") as f:
             f.write(body + "\n")
         print(body, flush=True)

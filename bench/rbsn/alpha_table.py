@@ -4,7 +4,6 @@ stress, 1000-grain box, frictionless platens, gauge in the middle half).  Uses t
 quasi-static driver of unittest/python/test_rbsn.py.  Environment as for the tests
 (LDEM_LMP, LDEM_VORONOI, PYTHONPATH, LD_LIBRARY_PATH); not a test.
 """
-import os
 import pathlib
 import sys
 import tempfile

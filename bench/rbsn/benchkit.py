@@ -17,13 +17,19 @@ def arguments():
     return ap
 
 
+def edge(grains):
+    """Edge (m) of a box of `grains` Voronoi grains of the benchmarks' mean size
+    (0.05 m per 1000 grains)."""
+    return 0.05 * (grains / 1000) ** (1 / 3)
+
+
 def box(build, grains, prefix):
     """ldem-voronoi box of `grains` grains (seed 1) in a fresh directory.
     Returns (env, work directory, box edge L)."""
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                LD_LIBRARY_PATH=build)
     work = tempfile.mkdtemp(prefix=prefix)
-    L = 0.05 * (grains / 1000) ** (1 / 3)
+    L = edge(grains)
     subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
                     str(grains), "--seed", "1", "--quiet", "-o", "g.data"], cwd=work,
                    check=True, env=env)

@@ -5,15 +5,19 @@ the same bond graph, alternating runs in one invocation (the machine is noisy), 
 
     bench/rbsn/rbsn_vs_bpm.py --build build [--grains 10000] [--steps 1000] [--repeat 3]
 
-Not a test: it asserts nothing.  Results go to doc/performance.md by hand.
+Not a test: it asserts nothing.  `tools/ldem bench rbsn` writes its table into doc/performance.md.
 """
 import os
 import re
 import statistics
 import subprocess
+import sys
 import tempfile
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import benchkit  # noqa: E402
 
 ap = benchkit.arguments()
 ap.add_argument("--ranks", default="1,2")
@@ -22,7 +26,7 @@ build = os.path.abspath(args.build)
 env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            LD_LIBRARY_PATH=build)
 work = tempfile.mkdtemp(prefix="ldem_bench_")
-L = 0.05 * (args.grains / 1000) ** (1 / 3)
+L = benchkit.edge(args.grains)
 subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--grains",
                 str(args.grains), "--seed", "1", "--quiet", "-o", "grains.data"], cwd=work,
                check=True, env=env)

@@ -23,8 +23,12 @@ import os
 import platform
 import re
 import subprocess
+import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "rbsn"))
+import benchkit  # noqa: E402
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
 ap.add_argument("--build", default="build")
@@ -67,7 +71,7 @@ def timed(cmd, cwd):
 
 
 def specimen(n):
-    L = 0.05 * (n / 1000) ** (1 / 3)
+    L = benchkit.edge(n)
     data = os.path.join(work, f"box{n}.data")
     text, t = timed(TIME + [f"{build}/ldem-voronoi", "--box", *[f"{L:.6g}"] * 3, "--grains",
                             str(n), "--seed", "1", "--lloyd", str(args.lloyd), "--threads", "0",
@@ -138,14 +142,16 @@ def lammps(data, L, nprocs, **kw):
 machine = f"{platform.node()}, {os.cpu_count()} cores, " + \
     open("/proc/meminfo").readline().split()[1] + " kB memory"
 load = open("/proc/loadavg").read().split()[0]
-print(f"bench/scale/scale.py, {time.strftime('%Y-%m-%d %H:%M')}, {machine}, load {load} at start")
+# progress and the raw numbers on stderr, the tables on stdout
+print(f"bench/scale/scale.py, {time.strftime('%Y-%m-%d %H:%M')}, {machine}, load {load} at start",
+      file=sys.stderr)
 out = dict(date=time.strftime("%Y-%m-%d"), machine=machine, load_at_start=load,
            steps=args.steps, lloyd=args.lloyd, sizes=[], features=[])
 for n in args.sizes:
     spec, data = specimen(n)
     spec["runs"] = [lammps(data, spec["L"], p) for p in args.ranks]
     out["sizes"].append(spec)
-    print(json.dumps(spec))
+    print(json.dumps(spec), file=sys.stderr, flush=True)
     if n == args.features:
         for name, kw in (("plain springs", dict(fictitious=False)),
                          ("fictitious stress", dict()),
@@ -154,7 +160,7 @@ for n in args.sizes:
             r = lammps(data, spec["L"], 1, **kw)
             r["scene"] = name
             out["features"].append(r)
-            print(json.dumps(r))
+            print(json.dumps(r), file=sys.stderr, flush=True)
     if not args.keep:
         os.remove(data)
     with open(os.path.join(args.out, "scale.json"), "w") as f:

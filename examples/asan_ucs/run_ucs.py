@@ -130,16 +130,16 @@ def parse_run(beta, seed, np_, wall):
     s = curve["stress_MPa"]
     ipk = int(np.argmax(s))
     elastic = (s > 0.2 * s[ipk]) & (s < 0.5 * s[ipk]) & (np.arange(len(s)) < ipk)
-    shear = dict(gamma_ratio=float("nan"), platen_shear=float("nan"))
+    extra = dict(gamma_ratio=float("nan"), platen_shear=float("nan"))
     if "gamma_gauge" in curve.dtype.names and elastic.sum() > 2:
         g_th = -2 * uniaxial_strain(beta)[0, 2]
         if abs(g_th) > 1e-15:
-            shear["gamma_ratio"] = float(np.polyfit(s[elastic] * 1e6, curve["gamma_gauge"][elastic],
+            extra["gamma_ratio"] = float(np.polyfit(s[elastic] * 1e6, curve["gamma_gauge"][elastic],
                                                     1)[0] / g_th)
-        shear["platen_shear"] = float(np.median(curve["shear_MPa"][elastic] / s[elastic]))
+        extra["platen_shear"] = float(np.median(curve["shear_MPa"][elastic] / s[elastic]))
     # where the grains split: the largest |z| of a parent's centroid (the specimen is
-    # centred on z = 0); the stress at the first split and the splits up to the peak
-    split_z, first_split = [], float("nan")
+    # centred on z = 0); and how many split up to the peak
+    split_z = []
     dump = os.path.join(OUT, f"splits_{tag}.dump")
     if os.path.exists(dump):
         with open(dump) as f:
@@ -149,10 +149,7 @@ def parse_run(beta, seed, np_, wall):
                     entries = line.startswith("ITEM: ENTRIES")
                 elif entries:
                     split_z.append(abs(float(line.split()[6])))
-    nsplit = curve["split_tension"] + curve["split_shear"]
-    if nsplit.max() > 0:
-        first_split = float(s[np.argmax(nsplit > 0)] * 1e6)
-    shear["splits_to_peak"] = int(nsplit[ipk])
+    extra["splits_to_peak"] = int((curve["split_tension"] + curve["split_shear"])[ipk])
     return dict(beta=beta, seed=seed, E=float(m.group(1)) * 1e9, UCS=float(m.group(2)) * 1e6,
                 broken_tension=int(m.group(3)), broken_shear=int(m.group(4)),
                 intact=int(m.group(5)), steps=int(m.group(6)), vmax=float(m.group(8)),
@@ -161,7 +158,7 @@ def parse_run(beta, seed, np_, wall):
                 # every rupture sends its elastic rebound through the grains
                 vmax_prerupture=float(curve["vmax"][(curve["broken_tension"] +
                                                      curve["broken_shear"]) == 0].max()),
-                **shear, split_zmax=max(split_z, default=0.0), stress_first_split=first_split,
+                **extra, split_zmax=max(split_z, default=0.0),
                 escaped=int(m.group(9)), split_tension=int(float(m.group(10))),
                 split_shear=int(float(m.group(11))), grains_end=int(m.group(12)),
                 curve=dict(strain_gauge=curve["strain_gauge"].tolist(),
@@ -282,7 +279,7 @@ def main():
               f"{err:6.2f} {r['UCS'] / 1e6:8.1f} {uj / 1e6:7.1f} {100 * (r['UCS'] / uj - 1):6.1f} "
               f"{r['broken_tension']:7d} {r['broken_shear']:6d} "
               f"{r['split_tension'] + r['split_shear']:6d} {r['vmax']:8.2f} "
-              f"{r.get('gamma_ratio', float('nan')):6.3f} {r['wall_s']:7.1f}")
+              f"{r['gamma_ratio']:6.3f} {r['wall_s']:7.1f}")
     if len(seeds) > 1 or reference:
         Um, Em = mean_by_beta(results, "UCS"), mean_by_beta(results, "E")
         print(f"mean of seeds {seeds}:")
