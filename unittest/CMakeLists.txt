@@ -30,7 +30,8 @@ set(LDEM_TEST_ENV
 # tools/ldem test leaves them out); 'short' for the whole-LAMMPS tests that the sanitizer
 # build runs (tools/ldem test --sanitize: each is a few minutes at most under ASan).
 set(LDEM_SHORT_PYTESTS test_atom_style test_rbsn test_fracture test_cleavage_split
-    test_fictitious test_fix_point_load test_stability test_voronoi_cli test_consistency
+    test_fictitious test_fix_point_load test_grain_timestep test_stability test_voronoi_cli
+    test_consistency
     test_fuzz test_graded)
 file(GLOB LDEM_PYTESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
 foreach(src ${LDEM_PYTESTS})

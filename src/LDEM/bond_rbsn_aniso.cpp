@@ -36,7 +36,7 @@ using namespace LDEM;
 
 BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     Bond(_lmp), E(nullptr), alpha(nullptr), breakable(nullptr), strength(nullptr),
-    contact(nullptr), fracture_on(0), defer_groupbit(0), bstate(nullptr),
+    contact(nullptr), fracture_on(0), nbreak_local(0), defer_groupbit(0), bstate(nullptr),
     fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0)
@@ -583,6 +583,7 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
   const int type = neighbor->bondlist[n][2];
   double *rec = fix_bond_history->bondstore[n];
   rec[REC_STATE] = mode;
+  nbreak_local++;
   const ContactParams cw = {contact[type].kc * rec[REC_KW], contact[type].kt * rec[REC_KW],
                            contact[type].mu};
   fracture::init_history(cw, st[0], st[1], st[2], Fn, Fs, Ft, &rec[REC_GAP],

@@ -49,6 +49,7 @@ class BondRBSNAniso : public Bond {
   LDEM::FractureParams *strength;
   LDEM::ContactParams *contact;    // the frictional contact of a broken facet
   int fracture_on;                 // any breakable type: the FRAC loop runs
+  bigint nbreak_local;             // ruptures computed on this rank since the style was created
 
   // fracture of bonds that also carry a fictitious force is decided by that
   // fix on the total facet force: it sets this group bit in its init()

@@ -11,7 +11,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "unittest", "python"))
 
 MODULES = ["test_atom_style", "test_rbsn", "test_fictitious", "test_fracture",
-           "test_cleavage_split", "test_fix_point_load", "test_stability", "test_graded",
+           "test_cleavage_split", "test_fix_point_load", "test_grain_timestep", "test_stability",
+           "test_graded",
            "test_voronoi_cli"]
 
 
