@@ -41,6 +41,7 @@ PARTS = {
                                  "--steps", "100", "--features", "100000"], "29 min, measured"),
     "stability": ("rbsn/stability.py", [], "10 min"),
     "alpha": ("rbsn/alpha_table.py", [], "3 min, measured"),
+    "ucs": ("ucs/ucs_timestep.py", [], "15 min"),
     "voronoi": ("voronoi/run.py", [], "5 min"),
 }
 

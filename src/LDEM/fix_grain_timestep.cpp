@@ -10,27 +10,34 @@
 #include "comm.h"
 #include "compute.h"
 #include "error.h"
+#include "fix_bond_history.h"
 #include "force.h"
 #include "group.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "output.h"
 #include "pair.h"
 #include "update.h"
+
+#include "ldem_fracture.h"
+#include "ldem_rbsn.h"
 
 #include <cmath>
 #include <cstring>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
+using LDEM::BOND_INTACT;
+using LDEM::REC_STATE;
 
 enum { V_ESTIMATE, V_CHANGES, V_RUPTURES, NVECTOR };
 
 /* ----------------------------------------------------------------------
-   fix ID group grain/timestep N factor [contacts broken|all] [min dtmin]
+   fix ID group grain/timestep N factor [broken F2] [contacts broken|all] [min dtmin]
 ------------------------------------------------------------------------- */
 
 FixGrainTimestep::FixGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), factor(0.0), dtmin(0.0), id_dt(nullptr), cdt(nullptr), bond(nullptr),
+    Fix(_lmp, narg, arg), factor(0.0), factor_broken(-1.0), dtmin(0.0), id_dt(nullptr), cdt(nullptr), bond(nullptr),
     nbreak_seen(-1), natoms_seen(-1), nestimates(0.0), nchanges(0.0)
 {
   if (narg < 5) utils::missing_cmd_args(FLERR, "fix grain/timestep (N factor)", error);
@@ -51,6 +58,13 @@ FixGrainTimestep::FixGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
         error->all(FLERR, "Fix grain/timestep contacts must be 'broken' or 'all', not {}",
                    contacts);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "broken") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix grain/timestep broken", error);
+      factor_broken = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(factor_broken > 0.0 && factor_broken <= 1.0))
+        error->all(FLERR, "Fix grain/timestep: broken factor = {} must be in (0, 1]",
+                   factor_broken);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "min") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix grain/timestep min", error);
       dtmin = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -58,9 +72,11 @@ FixGrainTimestep::FixGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
         error->all(FLERR, "Fix grain/timestep: min = {} must be >= 0 (time units)", dtmin);
       iarg += 2;
     } else
-      error->all(FLERR, "Unknown fix grain/timestep keyword {} (known: contacts min)", arg[iarg]);
+      error->all(FLERR, "Unknown fix grain/timestep keyword {} (known: broken contacts min)",
+                 arg[iarg]);
   }
 
+  if (factor_broken < 0.0) factor_broken = factor;
   scalar_flag = 1;
   vector_flag = 1;
   size_vector = NVECTOR;
@@ -127,6 +143,24 @@ void FixGrainTimestep::end_of_step()
 }
 
 /* ----------------------------------------------------------------------
+   is any bond of the model broken now (the records, all ranks)?
+------------------------------------------------------------------------- */
+
+bool FixGrainTimestep::any_broken()
+{
+  int mine = 0;
+  if (bond->fracture_on && bond->history() && bond->history()->bondstore) {
+    double **bondstore = bond->history()->bondstore;
+    int **bondlist = neighbor->bondlist;
+    for (int n = 0; n < neighbor->nbondlist && !mine; n++)
+      if (bondlist[n][2] > 0 && bondstore[n][REC_STATE] != BOND_INTACT) mine = 1;
+  }
+  int all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MAX, world);
+  return all != 0;
+}
+
+/* ----------------------------------------------------------------------
    set the step to factor x the estimate of the present state
 ------------------------------------------------------------------------- */
 
@@ -138,7 +172,7 @@ void FixGrainTimestep::estimate()
   if (!std::isfinite(est) || !(est > 0.0))
     error->all(FLERR, "Fix grain/timestep: no stable-step estimate ({}): the group has no bonded "
                "grain", est);
-  const double dt = factor * est;
+  const double dt = (factor_broken != factor && any_broken() ? factor_broken : factor) * est;
   if (dt < dtmin)
     error->all(FLERR, "Fix grain/timestep: the time step would fall to {:.6g}, below min = {:.6g} "
                "(step {})", dt, dtmin, update->ntimestep);

@@ -8,7 +8,8 @@
    stiffen the lattice: a broken facet becomes a contact of stiffness kc,
    a split grain has less mass).  Checks every N steps cost one integer
    allreduce; the estimate itself costs about one bond loop and is
-   evaluated only after such events.
+   evaluated only after such events.  A second factor may apply while any
+   bond is broken (keyword broken).
    Doc: doc/fix_grain_timestep.rst
 ------------------------------------------------------------------------- */
 
@@ -38,6 +39,7 @@ class FixGrainTimestep : public Fix {
 
  private:
   double factor;       // dt = factor x estimate
+  double factor_broken;    // ... while any bond is broken
   double dtmin;        // stop the run rather than go below this step
   char *id_dt;         // the compute grain/timestep this fix creates
   class Compute *cdt;
@@ -48,6 +50,7 @@ class FixGrainTimestep : public Fix {
   double nchanges;       // estimates that changed the step
 
   bigint events(bigint &natoms_now);
+  bool any_broken();
   void estimate();
 };
 

@@ -22,6 +22,8 @@ faces: relative L2 error.
     pointload.py all --build build --out build/pointload --figures doc/figures
                                                   # 3 orientations x 3 resolutions
     pointload.py one --build build --grains 10000 --theta 60 --out DIR
+    pointload.py rigid-grain --build build --theta 60 --seeds 1 2 3 --out DIR
+                                                  # what the rigid loaded grain alone does
 """
 import argparse
 import json
@@ -54,7 +56,8 @@ def env_for(build):
 
 # ----------------------------------------------------------------------------- GBM
 
-def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point", grade=None):
+def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point", grade=None,
+            lloyd=None):
     from ldemtest import Grains
     env = env_for(build)
     os.makedirs(work, exist_ok=True)
@@ -64,6 +67,8 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
            "--seed", str(seed), "--quiet", "-o", data]
     if grade:
         gen += ["--grade"] + [str(v) for v in grade]
+    if lloyd is not None:
+        gen += ["--lloyd", str(lloyd)]
     subprocess.run(gen, check=True, env=env)
     g = Grains(data)
     bottom = [int(g.ids[k]) for k in range(len(g.ids)) if any(t == -5 for t, _, _ in g.faces[k])]
@@ -119,7 +124,9 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
     # relaxation, relative to its total settlement
     text = res.stdout.split("v_uz")[-1]
     uz = [float(l.split()[2]) for l in text.split("\n") if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
-    rigid = (np.array(list(g.verts[kload].values())), g.x[kload])
+    # the loaded grain as a rigid body for --fem-load rigid, loaded where the GBM loads it
+    where = np.array([0.0, 0.0, L / 2]) if load == "point" else g.x[kload]
+    rigid = (np.array(list(g.verts[kload].values())), where)
     return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
                 rigid=rigid, grains=g,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
@@ -151,7 +158,8 @@ def run_fem(work, theta, n=40, patch=None, rigid=None):
     top nodes inside it in proportion to their tributary areas (uniform pressure); None: a
     single node. rigid: (vertices, centroid) of the loaded grain; the FEM nodes inside that
     polyhedron then move as one rigid body (CalculiX *RIGID BODY) and carry the load at the
-    grain's centroid, as the rigid GBM grain does (overrides patch)."""
+    point where the GBM applies it (the top centre, or the centroid with --load centroid),
+    as the rigid GBM grain does (overrides patch)."""
     os.makedirs(work, exist_ok=True)
     half = n // 2
     xs = np.concatenate([graded(half, -L / 2, 0.0, 0.0, 8.0)[:-1], graded(half, 0.0, L / 2, 0.0, 8.0)])
@@ -413,10 +421,10 @@ def fem_cached(out, theta, n, patch=None, rigid=None):
 
 
 def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grade=None,
-             extra=(), png=True):
+             extra=(), png=True, lloyd=None):
     tag = f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") + ("" if load == "point" else "_" + load)
     gbm = run_gbm(build, os.path.join(out, "gbm_" + tag), n, t, seed=seed, extra=extra,
-                  load=load, grade=grade)
+                  load=load, grade=grade, lloyd=lloyd)
     gbm["grade"] = grade
     if fem_load == "point":
         fem = fem_cached(out, t, fem_n)
@@ -427,7 +435,7 @@ def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grad
     r = compare(gbm, fem, t, os.path.join(out, f"pointload_{tag}.png") if png else None)
     r.update(theta=t, grains=n, seed=seed, graded=grade, load=load, fem_load=fem_load,
              fem_n=fem_n, gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"],
-             converged=gbm["converged"], vars=list(extra))
+             converged=gbm["converged"], vars=list(extra), lloyd=lloyd)
     print(json.dumps(r), flush=True)
     return r
 
@@ -452,6 +460,38 @@ def recompute(out, source=None):
         print(json.dumps(r), flush=True)
         res.append(r)
     return res
+
+
+def rigid_grain(build, out, n, theta, seed, fem_n):
+    """How much of the GBM's error is the rigid loaded grain itself: the FEM with the nodes
+    inside that grain made one rigid body loaded at the top centre (as the GBM loads it)
+    against the FEM loaded at the centre node, at the GBM's comparison points; and the GBM
+    against each of the two FEMs.  Reuses the GBM run of one_case when its dump exists."""
+    from ldemtest import Grains
+    tag = f"t{int(theta)}_n{n}_s{seed}"
+    work = os.path.join(out, "gbm_" + tag)
+    if os.path.exists(os.path.join(work, "gbm.dump")):
+        g = Grains(os.path.join(work, "pl.data"))
+        gid = int(re.search(r"group loaded id (\d+)", open(os.path.join(work, "groups.in")).read()).group(1))
+        gbm = dict(rows=np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9),
+                   size=(L ** 3 / n) ** (1 / 3), grains=g,
+                   rigid=(np.array(list(g.verts[g.index[gid]].values())), np.array([0.0, 0.0, L / 2])))
+    else:
+        gbm = run_gbm(build, work, n, theta, seed=seed)
+    gbm["grade"] = None
+    node = fem_cached(out, theta, fem_n)
+    rigid = run_fem(os.path.join(out, "fem_rigid_" + tag), theta, fem_n, rigid=gbm["rigid"])
+    # the rigid-grain FEM sampled where the GBM is compared, in the GBM's place
+    as_gbm = gbm["rows"].copy()
+    pts = np.clip(as_gbm[:, 1:4], -L / 2, L / 2)
+    as_gbm[:, 10] = sigma3(fem_at(rigid, pts))
+    r = dict(theta=theta, grains=n, seed=seed, fem_n=fem_n,
+             gbm_vs_node=compare(gbm, node, theta),
+             gbm_vs_rigid=compare(gbm, rigid, theta),
+             rigid_vs_node=compare(dict(gbm, rows=as_gbm), node, theta),
+             loaded_grain_depth=float(L / 2 - gbm["rigid"][0][:, 2].min()))
+    print(json.dumps(r), flush=True)
+    return r
 
 
 def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
@@ -485,8 +525,10 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["one", "all", "fem-convergence", "plot", "recompute"],
-                    help="one case, the full study, the FEM's own mesh convergence, or only "
+    ap.add_argument("mode", choices=["one", "all", "fem-convergence", "rigid-grain", "plot",
+                                     "recompute"],
+                    help="one case, the full study, the FEM's own mesh convergence, the share "
+                         "of the rigid loaded grain in the error (rigid-grain), or only "
                          "the error-against-time plot of OUT/results.json")
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="pointload_out")
@@ -494,6 +536,7 @@ def main():
     ap.add_argument("--theta", type=float, default=0.0)
     ap.add_argument("--fem-n", type=int, default=30)
     ap.add_argument("--seed", type=int, default=1, help="seed of the Voronoi specimen")
+    ap.add_argument("--seeds", type=int, nargs="+", default=None, help="rigid-grain: several seeds")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
     ap.add_argument("--load", choices=["point", "centroid"], default="point",
@@ -505,6 +548,8 @@ def main():
                          "centroid), or uniform pressure on that grain's top face")
     ap.add_argument("--grade", nargs="+", default=None,
                     help="graded specimen: the ldem-voronoi --grade arguments")
+    ap.add_argument("--lloyd", type=int, default=None,
+                    help="one: Lloyd iterations of the specimen (default: ldem-voronoi's, 10)")
     ap.add_argument("--quick", action="store_true", help="all: only seed 1, no 2e4 grains")
     ap.add_argument("--from", dest="source", default=None,
                     help="recompute: the JSON lines printed by a study (default OUT/results.json)")
@@ -528,7 +573,13 @@ def main():
             json.dump(results, f, indent=1)
     elif args.mode == "one":
         results = [one_case(build, out, args.grains, args.theta, args.seed, args.fem_n,
-                            args.load, fem_load, args.grade, args.var)]
+                            args.load, fem_load, args.grade, args.var, lloyd=args.lloyd)]
+    elif args.mode == "rigid-grain":
+        with open(os.path.join(out, "rigid_grain.json"), "a") as f:
+            for seed in args.seeds or [args.seed]:
+                r = rigid_grain(build, out, args.grains, args.theta, seed, args.fem_n)
+                f.write(json.dumps(r) + "\n")
+        return
     elif args.mode == "fem-convergence":
         results = fem_convergence(build, out, args.theta, args.seed)
         with open(os.path.join(out, "fem_convergence.json"), "w") as f:

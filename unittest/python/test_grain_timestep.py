@@ -3,7 +3,8 @@
 Two cube grains with a breakable bond, pulled apart by a suddenly applied force: the
 step starts at factor x the estimate of compute grain/timestep, falls at the step after
 the rupture to factor x the estimate with the broken facet as a contact (kc = 4 x the
-bond's normal stiffness here), and the elapsed time adds each step's own step.  Bad input.
+bond's normal stiffness here; with `broken F2`, F2 x), and the elapsed time adds each
+step's own step.  Bad input.
 """
 import pytest
 
@@ -34,13 +35,15 @@ def read_columns(path):
     return rows
 
 
-def test_step_follows_the_rupture_and_time_adds_up(tmp_path):
+@pytest.mark.parametrize("broken", [None, 0.25])
+def test_step_follows_the_rupture_and_time_adds_up(tmp_path, broken):
+    after = FACTOR if broken is None else broken
     lmp = two_cubes(tmp_path, f"""bond_style rbsn/aniso
 bond_coeff * {E_R} {BREAK}
 compute est all grain/timestep
 compute frac all rbsn/fracture
 fix nve all nve/grain
-fix dt all grain/timestep 1 {FACTOR}
+fix dt all grain/timestep 1 {FACTOR}{'' if broken is None else f' broken {broken}'}
 thermo_style custom step time dt c_est f_dt
 run 0 post no
 """)
@@ -67,9 +70,9 @@ run 20 post no
     assert k > 0, "the bond broke in the first step: choose a slower pull"
     est1 = lmp.extract_compute("est", 0, 0)
     dt1 = lmp.extract_global("dt")
-    # a broken facet counts kc = 4 k_n: the step falls
+    # a broken facet counts kc = 4 k_n: the step falls (and with broken F2 the factor is F2)
     assert est1 < 0.8 * est0
-    assert dt1 == pytest.approx(FACTOR * est1, rel=1e-14)
+    assert dt1 == pytest.approx(after * est1, rel=1e-14)
     # the step of row k (the rupture step) still ran with dt0; the fix set dt1 at its end
     assert all(r[2] == pytest.approx(dt0, rel=1e-14) for r in rows[:k])
     assert all(r[2] == pytest.approx(dt1, rel=1e-14) for r in rows[k:])
@@ -114,6 +117,8 @@ BAD = [
     ("fix d all grain/timestep 1 1.5", "factor = 1.5 must be in (0, 1]"),
     ("fix d all grain/timestep 1 0.5 contacts some", "must be 'broken' or 'all', not some"),
     ("fix d all grain/timestep 1 0.5 min -1", "min = -1 must be >= 0"),
+    ("fix d all grain/timestep 1 0.5 broken 0", "broken factor = 0 must be in (0, 1]"),
+    ("fix d all grain/timestep 1 0.5 broken", "fix grain/timestep broken"),
     ("fix d all grain/timestep 1 0.5 wobble 1", "Unknown fix grain/timestep keyword wobble"),
     # the estimate is about 2e-6 s here: a floor above it stops the run
     ("fix d all grain/timestep 1 0.5 min 1\nrun 0", "below min = 1"),
