@@ -189,3 +189,37 @@ TEST(RBSNKernel, EnergyIsHalfWork)
   // F = K u on A; energy = u.K.u / 2 = u.F / 2
   EXPECT_NEAR(e, 0.5 * (u[0] * f[0] + u[1] * f[1] + u[2] * f[2]), 1e-12 * std::fabs(e));
 }
+
+// The rotation vector of a unit quaternion: the small-angle series branch agrees with the
+// closed form 2 atan2(|v|, w) / |v| v to round-off on both sides of its threshold
+// (t = |v| / w = 0.03), and both give the angle of the rotation for any axis and angle.
+TEST(RBSNKernel, RotationVectorSeriesMatchesClosedForm)
+{
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  int n_series = 0, n_closed = 0;
+  for (double ang : {1e-12, 1e-8, 1e-5, 1e-3, 0.02, 0.059, 0.05998, 0.06, 0.06002, 0.061, 0.3,
+                     1.0, 2.5, 3.1}) {
+    for (int k = 0; k < 20; k++) {
+      Eigen::Vector3d axis(g(rng), g(rng), g(rng));
+      axis.normalize();
+      const double sgn = (k % 2) ? -1.0 : 1.0;    // q and -q are the same rotation
+      const double q[4] = {sgn * std::cos(0.5 * ang), sgn * std::sin(0.5 * ang) * axis[0],
+                           sgn * std::sin(0.5 * ang) * axis[1], sgn * std::sin(0.5 * ang) * axis[2]};
+      double th[3];
+      rbsn::quat_to_rotvec(q, th);
+      const Eigen::Vector3d got(th[0], th[1], th[2]);
+      // closed form, sign-normalized
+      const double w = std::fabs(q[0]);
+      const Eigen::Vector3d v = Eigen::Vector3d(q[1], q[2], q[3]) * (q[0] < 0.0 ? -1.0 : 1.0);
+      const Eigen::Vector3d ref = 2.0 * std::atan2(v.norm(), w) / v.norm() * v;
+      EXPECT_LE((got - ref).norm(), 4e-16 * ref.norm()) << "angle " << ang;
+      EXPECT_NEAR(got.norm(), ang, 1e-15 * std::max(1.0, ang)) << "angle " << ang;
+      (v.norm() / w < 0.03 ? n_series : n_closed)++;
+    }
+  }
+  // both branches were exercised
+  EXPECT_GT(n_series, 100);
+  EXPECT_GT(n_closed, 100);
+}
+

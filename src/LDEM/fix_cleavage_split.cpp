@@ -13,6 +13,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_bond_history.h"
+#include "fix_grain_timestep.h"
 #include "fix_store_local.h"
 #include "group.h"
 #include "force.h"
@@ -20,8 +21,6 @@
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
-#include "output.h"
-#include "pair.h"
 #include "platform.h"
 #include "update.h"
 
@@ -876,12 +875,7 @@ void FixCleavageSplit::reset_timestep()
   const double est = cdt->compute_scalar();
   const double dt = dt_factor * est;
   if (!(dt > 0.0) || dt >= update->dt) return;
-  update->update_time();
-  update->dt = dt;
-  update->dt_default = 0;
-  if (force->pair) force->pair->reset_dt();
-  for (auto &ifix : modify->get_fix_list()) ifix->reset_dt();
-  output->reset_dt();
+  FixGrainTimestep::set_timestep(lmp, dt);
   count[C_DT] += 1.0;
   if (comm->me == 0)
     utils::logmesg(lmp, "fix cleavage-split: time step lowered to {:.4e} after splits (step {})\n",

@@ -177,13 +177,18 @@ void FixGrainTimestep::estimate()
     error->all(FLERR, "Fix grain/timestep: the time step would fall to {:.6g}, below min = {:.6g} "
                "(step {})", dt, dtmin, update->ntimestep);
   if (dt == update->dt) return;
-  update->update_time();
-  update->dt = dt;
-  update->dt_default = 0;
-  if (force->pair) force->pair->reset_dt();
-  for (auto &ifix : modify->get_fix_list()) ifix->reset_dt();
-  output->reset_dt();
+  set_timestep(lmp, dt);
   nchanges += 1.0;
+}
+
+void FixGrainTimestep::set_timestep(LAMMPS *lmp, double dt)
+{
+  lmp->update->update_time();
+  lmp->update->dt = dt;
+  lmp->update->dt_default = 0;
+  if (lmp->force->pair) lmp->force->pair->reset_dt();
+  for (auto &ifix : lmp->modify->get_fix_list()) ifix->reset_dt();
+  lmp->output->reset_dt();
 }
 
 /* ---------------------------------------------------------------------- */

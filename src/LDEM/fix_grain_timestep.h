@@ -37,6 +37,10 @@ class FixGrainTimestep : public Fix {
   double compute_scalar() override;
   double compute_vector(int) override;
 
+  // change the time step during a run the way fix dt/reset does: elapsed time
+  // first, then every fix, the pair style and the output are told (reset_dt)
+  static void set_timestep(class LAMMPS *lmp, double dt);
+
  private:
   double factor;       // dt = factor x estimate
   double factor_broken;    // ... while any bond is broken

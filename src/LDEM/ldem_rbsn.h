@@ -158,9 +158,19 @@ namespace rbsn {
       y = -y;
       z = -z;
     }
-    const double sn = std::sqrt(x * x + y * y + z * z);
-    // 2 atan2(sn, w) / sn, with its series for small angles
-    const double f = sn < 1e-6 ? 2.0 / w * (1.0 - sn * sn / (3.0 * w * w)) : 2.0 * std::atan2(sn, w) / sn;
+    const double s2 = x * x + y * y + z * z;
+    // f = 2 atan2(sn, w) / sn = (2 / w) atan(t) / t with t = sn / w.  Bonded grains turn
+    // against each other by far less than 3.4 degrees (t < 0.03), where the series
+    // 1 - t^2/3 + t^4/5 - t^6/7 + t^8/9 is exact to round-off (the next term is below
+    // 6e-17) and costs a fifth of atan2 and no square root
+    double f;
+    if (s2 < 9e-4 * w * w) {
+      const double t2 = s2 / (w * w);
+      f = 2.0 / w * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 / 9.0))));
+    } else {
+      const double sn = std::sqrt(s2);
+      f = 2.0 * std::atan2(sn, w) / sn;
+    }
     th[0] = f * x;
     th[1] = f * y;
     th[2] = f * z;
