@@ -625,11 +625,14 @@ int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
   const int type = neighbor->bondlist[n][2];
   if (!breakable[type]) return BOND_INTACT;
   const double *rec = fix_bond_history->bondstore[n];
-  FacetKinematics fk;
-  facet_kinematics(rec, atom->x[a], atom->x[b], rotmat[a], rotmat[b], fk);
+  // the facet frame only (what facet_kinematics computes first), to project Ff
+  double nl[3], sl[3], tl[3];
+  rbsn::matvec(rotmat[a], rec + REC_N, nl);
+  rbsn::matvec(rotmat[a], rec + REC_S, sl);
+  rbsn::cross(nl, sl, tl);
   const double *bs = bstate[n];
-  const double Fn = bs[3] + rbsn::dot(Ff, fk.nl), Fs = bs[4] + rbsn::dot(Ff, fk.sl),
-               Ft = bs[5] + rbsn::dot(Ff, fk.tl);
+  const double Fn = bs[3] + rbsn::dot(Ff, nl), Fs = bs[4] + rbsn::dot(Ff, sl),
+               Ft = bs[5] + rbsn::dot(Ff, tl);
   const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15], Fn, Fs, Ft,
                                         bs[6], bs[7], bs[8]);
   if (mode != BOND_INTACT) break_bond(n, a, b, mode, bs, Fn, Fs, Ft);

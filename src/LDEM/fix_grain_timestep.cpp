@@ -90,7 +90,8 @@ FixGrainTimestep::FixGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
 
 FixGrainTimestep::~FixGrainTimestep()
 {
-  if (id_dt && modify) modify->delete_compute(id_dt);
+  if (id_dt && modify && modify->ncompute && modify->get_compute_by_id(id_dt))
+    modify->delete_compute(id_dt);
   delete[] id_dt;
 }
 
