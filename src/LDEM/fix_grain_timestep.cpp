@@ -37,8 +37,9 @@ enum { V_ESTIMATE, V_CHANGES, V_RUPTURES, NVECTOR };
 ------------------------------------------------------------------------- */
 
 FixGrainTimestep::FixGrainTimestep(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), factor(0.0), factor_broken(-1.0), dtmin(0.0), id_dt(nullptr), cdt(nullptr), bond(nullptr),
-    nbreak_seen(-1), natoms_seen(-1), nestimates(0.0), nchanges(0.0)
+    Fix(_lmp, narg, arg), factor(0.0), factor_broken(-1.0), dtmin(0.0), id_dt(nullptr),
+    cdt(nullptr), bond(nullptr), nbreak_seen(-1), natoms_seen(-1), nestimates(0.0),
+    nchanges(0.0)
 {
   if (narg < 5) utils::missing_cmd_args(FLERR, "fix grain/timestep (N factor)", error);
   nevery = utils::inumeric(FLERR, arg[3], false, lmp);
@@ -119,7 +120,9 @@ void FixGrainTimestep::init()
 
 void FixGrainTimestep::setup(int /*vflag*/)
 {
-  estimate();
+  bigint natoms_now;
+  const bigint nbreak = events(natoms_now);
+  estimate(nbreak, natoms_now);
 }
 
 /* ----------------------------------------------------------------------
@@ -131,7 +134,8 @@ bigint FixGrainTimestep::events(bigint &natoms_now)
 {
   natoms_now = atom->natoms;
   bigint all = 0;
-  if (bond->fracture_on) MPI_Allreduce(&bond->nbreak_local, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (bond->fracture_on)
+    MPI_Allreduce(&bond->nbreak_local, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   return all;
 }
 
@@ -140,11 +144,13 @@ void FixGrainTimestep::end_of_step()
   if (update->ntimestep % nevery) return;
   bigint natoms_now;
   const bigint nbreak = events(natoms_now);
-  if (nbreak != nbreak_seen || natoms_now != natoms_seen) estimate();
+  if (nbreak != nbreak_seen || natoms_now != natoms_seen) estimate(nbreak, natoms_now);
 }
 
 /* ----------------------------------------------------------------------
-   is any bond of the model broken now (the records, all ranks)?
+   is any bond of the model broken now (the records, all ranks)?  Asked
+   only while no rupture has been counted since the style was created:
+   after a restart the broken bonds are in the records, not in the count
 ------------------------------------------------------------------------- */
 
 bool FixGrainTimestep::any_broken()
@@ -162,18 +168,22 @@ bool FixGrainTimestep::any_broken()
 }
 
 /* ----------------------------------------------------------------------
-   set the step to factor x the estimate of the present state
+   set the step to factor x the estimate of the present state; nbreak,
+   natoms: the ruptures (all ranks) and grains now, from events()
 ------------------------------------------------------------------------- */
 
-void FixGrainTimestep::estimate()
+void FixGrainTimestep::estimate(bigint nbreak, bigint natoms_now)
 {
-  nbreak_seen = events(natoms_seen);
+  nbreak_seen = nbreak;
+  natoms_seen = natoms_now;
   const double est = cdt->compute_scalar();
   nestimates += 1.0;
   if (!std::isfinite(est) || !(est > 0.0))
     error->all(FLERR, "Fix grain/timestep: no stable-step estimate ({}): the group has no bonded "
                "grain", est);
-  const double dt = (factor_broken != factor && any_broken() ? factor_broken : factor) * est;
+  // broken bonds never heal: once a rupture was counted, some bond is broken
+  const bool broken = factor_broken != factor && (nbreak > 0 || any_broken());
+  const double dt = (broken ? factor_broken : factor) * est;
   if (dt < dtmin)
     error->all(FLERR, "Fix grain/timestep: the time step would fall to {:.6g}, below min = {:.6g} "
                "(step {})", dt, dtmin, update->ntimestep);

@@ -42,10 +42,10 @@ class FixGrainTimestep : public Fix {
   static void set_timestep(class LAMMPS *lmp, double dt);
 
  private:
-  double factor;       // dt = factor x estimate
+  double factor;           // dt = factor x estimate
   double factor_broken;    // ... while any bond is broken
-  double dtmin;        // stop the run rather than go below this step
-  char *id_dt;         // the compute grain/timestep this fix creates
+  double dtmin;            // stop the run rather than go below this step
+  char *id_dt;             // the compute grain/timestep this fix creates
   class Compute *cdt;
   class BondRBSNAniso *bond;
   bigint nbreak_seen;    // ruptures (all ranks) at the last estimate
@@ -55,7 +55,7 @@ class FixGrainTimestep : public Fix {
 
   bigint events(bigint &natoms_now);
   bool any_broken();
-  void estimate();
+  void estimate(bigint nbreak, bigint natoms_now);
 };
 
 }    // namespace LAMMPS_NS

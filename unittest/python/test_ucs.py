@@ -70,7 +70,7 @@ def test_strength_follows_the_plane_of_weakness(sweep):
         assert sweep[beta]["split_shear"] > 10, beta
         assert sweep[beta]["splits_to_peak"] > 0, beta     # the plane decides the peak
     # the U shape: the weakest orientation lies between 30 and 60 degrees, well below C0
-    # (without splitting the model gives 0.97 C0 at 45 degrees, mean of 3 seeds)
+    # (without splitting the model gives 0.96 C0 at 45 degrees, mean of 3 seeds)
     weakest = min(sweep, key=lambda b: sweep[b]["UCS"])
     assert 30 <= weakest <= 60
     assert sweep[45]["UCS"] < 0.75 * C0
