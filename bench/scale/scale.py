@@ -9,7 +9,10 @@ of grains (bench/scale).  For each size N (a box of N Voronoi grains of the same
   fix fictitious-stress (undamped, a small random velocity field) with LAMMPS' timing
   breakdown (Bond, Modify, Comm, Neigh, Other);
 * with --features N: at size N, one rank, the cost of each feature on its own (plain
-  springs; fictitious stress; breakable bonds with facet contacts; pair contacts).
+  springs; fictitious stress; breakable bonds with facet contacts; pair contacts);
+* with --orders: at every size, one rank, the same run with the grains in other memory
+  orders ("bins": LAMMPS' row-major sort bins, atom_style grain sort bins; "unsorted":
+  atom_modify sort 0 0, the data file's order), next to the default Hilbert order.
 
 Prints Markdown tables (the ones in doc/performance.md, "Scale") and writes them with all
 numbers to OUT/scale.json.  Not a test: it asserts nothing.
@@ -38,6 +41,8 @@ ap.add_argument("--steps", type=int, default=100)
 ap.add_argument("--lloyd", type=int, default=10)
 ap.add_argument("--features", type=int, default=0, metavar="N",
                 help="also time each feature on its own at N grains (1 rank)")
+ap.add_argument("--orders", nargs="*", default=[], choices=["bins", "unsorted"],
+                help="also run each size on 1 rank in these memory orders")
 ap.add_argument("--work", default=None, help="directory for the data files (default: a temporary one)")
 ap.add_argument("--out", default="bench_scale_out")
 ap.add_argument("--keep", action="store_true", help="keep the data files")
@@ -83,10 +88,12 @@ def specimen(n):
 
 # Asan gneiss (Table 1 of Park et al.); the fictitious stress on or off, breakable bonds on
 # or off, LAMMPS' granular pair style on or off
-def script(data, L, fictitious=True, fracture=False, pair=False):
+def script(data, L, fictitious=True, fracture=False, pair=False, order="hilbert"):
+    style = "atom_style grain sort bins" if order == "bins" else "atom_style grain"
+    sort = "atom_modify sort 0 0.0\n" if order == "unsorted" else ""
     s = f"""units si
-atom_style grain
-atom_modify map array
+{style}
+{sort}atom_modify map array
 boundary s s s
 comm_modify vel yes cutoff {min(0.03, 0.4 * L):.6g}
 special_bonds lj 0 1 1 coul 0 1 1
@@ -150,6 +157,9 @@ out = dict(date=time.strftime("%Y-%m-%d"), machine=machine, load_at_start=load,
 for n in args.sizes:
     spec, data = specimen(n)
     spec["runs"] = [lammps(data, spec["L"], p) for p in args.ranks]
+    spec["orders"] = {}
+    for o in args.orders:
+        spec["orders"][o] = lammps(data, spec["L"], 1, order=o)
     out["sizes"].append(spec)
     print(json.dumps(spec), file=sys.stderr, flush=True)
     if n == args.features:
@@ -193,6 +203,23 @@ if len(args.ranks) > 1 and 1 in args.ranks:
         for r in s["runs"]:
             print(f"| {s['grains']} | {r['nprocs']} | {r['ms_per_step']:.2f} | "
                   f"{100 * t1 / (r['nprocs'] * r['ms_per_step']):.0f} % |")
+if args.orders and 1 in args.ranks:
+    print("\n| grains | memory order (1 rank) | ms per step | us per grain-step | vs the 1e4 row, same order |")
+    print("|---:|---|---:|---:|---:|")
+    oref = {}
+    for o in ["hilbert"] + args.orders:
+        for s in out["sizes"]:
+            r = next(r for r in s["runs"] if r["nprocs"] == 1) if o == "hilbert" else s["orders"][o]
+            if s["grains"] == 10000 or o not in oref:
+                oref[o] = r["ms_per_step"] / s["grains"]
+    for s in out["sizes"]:
+        for o in ["hilbert"] + args.orders:
+            r = next(r for r in s["runs"] if r["nprocs"] == 1) if o == "hilbert" else s["orders"][o]
+            per = r["ms_per_step"] / s["grains"]
+            name = {"hilbert": "Hilbert curve (default)", "bins": "LAMMPS row-major bins",
+                    "unsorted": "unsorted (data file)"}[o]
+            print(f"| {s['grains']} | {name} | {r['ms_per_step']:.2f} | {1e3 * per:.2f} | "
+                  f"{per / oref[o]:.2f} |")
 if out["features"]:
     base = out["features"][0]["ms_per_step"]
     print(f"\n| scene ({args.features} grains, 1 rank) | ms per step | vs plain springs | Bond (s) | Modify (s) | Pair + Neigh (s) |")

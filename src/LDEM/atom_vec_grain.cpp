@@ -12,8 +12,10 @@
 #include "fix.h"
 #include "force.h"
 #include "modify.h"
+#include "update.h"
 
 #include "ldem_rbsn.h"
+#include "ldem_sfc.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +25,7 @@
 using namespace LAMMPS_NS;
 
 static const char *FIX_ID = "LDEM_GRAINS";
+static const char *SORT_FIX_ID = "LDEM_SORT";
 
 /* ---------------------------------------------------------------------- */
 
@@ -36,6 +39,11 @@ AtomVecGrain::AtomVecGrain(LAMMPS *_lmp) : AtomVec(_lmp)
 
   atom->radius_flag = atom->rmass_flag = atom->omega_flag = atom->torque_flag = 1;
   atom->angmom_flag = atom->quat_flag = 1;
+
+  sort_order = SORT_HILBERT;
+  sfc_freq = 0;
+  sfc_bin = 0.0;
+  sfc_next = 0;
 
   inertia = nullptr;
   volume = nullptr;
@@ -97,13 +105,29 @@ void AtomVecGrain::register_field(const char *name, void *address, int datatype,
 }
 
 /* ----------------------------------------------------------------------
-   no style arguments; create the fix that reads and writes the
-   Grains, Vertices and Faces sections of the data file
+   atom_style grain [sort hilbert|bins]; create the fix that reads and writes
+   the Grains, Vertices and Faces sections of the data file
 ------------------------------------------------------------------------- */
 
-void AtomVecGrain::process_args(int narg, char ** /*arg*/)
+void AtomVecGrain::process_args(int narg, char **arg)
 {
-  if (narg != 0) error->all(FLERR, "Illegal atom_style grain command: it takes no arguments");
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "sort") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "atom_style grain sort", error);
+      if (strcmp(arg[iarg + 1], "hilbert") == 0)
+        sort_order = SORT_HILBERT;
+      else if (strcmp(arg[iarg + 1], "bins") == 0)
+        sort_order = SORT_BINS;
+      else
+        error->all(FLERR, "atom_style grain sort {}: unknown order (use hilbert or bins)",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "atom_style grain: unknown keyword {} (the only keyword is sort)",
+                 arg[iarg]);
+    }
+  }
   setup_fields();
 
   // read_data can hand a data-file section only to a fix that exists before
@@ -164,28 +188,148 @@ void AtomVecGrain::init()
 
   for (int i = 0; i < nlocal; i++) omega_from_angmom(i);
 
-  // Spatial sorting of the atoms (memory locality of the bond loop).  LAMMPS sizes its sort
-  // bins from the pair cutoff and switches sorting off without one; grains bonded only then
-  // stay in data-file order and every bond reads scattered memory (2-5x slower at 1e5
-  // grains).  Without a pair style and without a bin size from atom_modify sort, the bins
-  // are one mean grain size.  atom_modify sort 0 0 still turns sorting off.
-  if (atom->sortfreq > 0 && atom->userbinsize == 0.0 && !force->pair && atom->natoms > 0) {
-    double vsum = 0.0, vall = 0.0;
-    for (int i = 0; i < nlocal; i++) vsum += volume[i];
-    MPI_Allreduce(&vsum, &vall, 1, MPI_DOUBLE, MPI_SUM, world);
-    if (vall > 0.0) {
-      atom->userbinsize = cbrt(vall / atom->natoms);
-      if (comm->me == 0)
-        utils::logmesg(lmp, "atom_style grain: atoms sorted every {} steps in bins of one mean "
-                       "grain size ({:.4g}); atom_modify sort sets others\n", atom->sortfreq,
-                       atom->userbinsize);
+  // Spatial sorting of the atoms (memory locality of the bond loop).  LAMMPS sorts in bins
+  // of half the pair cutoff, in row-major order, and switches sorting off without a pair
+  // style: grains bonded only then stay in data-file order and every bond reads scattered
+  // memory (2-5x slower at 1e5 grains).  Here the sort LAMMPS asks for (every 1000 steps
+  // by default, or atom_modify sort N binsize) orders the grains along a Hilbert curve
+  // through cells of one mean grain size (or atom_modify's bin size), so that bonded
+  // neighbours lie close in memory in all three directions.  The style takes the sort over
+  // from LAMMPS: fix LDEM_SORT sorts, and LAMMPS' own sort is left with a single bin (it
+  // returns at once) by a bin size of 2^600 times the cell size.  atom->sortfreq and
+  // atom->userbinsize keep the request, so that restart files carry it and
+  // atom_modify sort changes it between runs as usual.  "sort bins" keeps LAMMPS' sort,
+  // with bins of one grain size without a pair style.  atom_modify sort 0 0 turns either off.
+  if (atom->sortfreq > 0 && atom->natoms > 0) {
+    double bin = atom->userbinsize;
+    if (sort_order == SORT_HILBERT && bin > SORT_SENTINEL) bin = std::ldexp(bin, -SORT_SHIFT);
+    if (bin == 0.0 && (sort_order == SORT_HILBERT || !force->pair)) {
+      double vsum = 0.0, vall = 0.0;
+      for (int i = 0; i < nlocal; i++) vsum += volume[i];
+      MPI_Allreduce(&vsum, &vall, 1, MPI_DOUBLE, MPI_SUM, world);
+      if (vall > 0.0) bin = cbrt(vall / atom->natoms);
     }
+    if (sort_order == SORT_BINS) {
+      sfc_freq = 0;
+      if (atom->userbinsize == 0.0 && !force->pair && bin > 0.0) {
+        atom->userbinsize = bin;
+        if (comm->me == 0)
+          utils::logmesg(lmp, "atom_style grain: atoms sorted every {} steps in bins of one mean "
+                         "grain size ({:.4g}); atom_modify sort sets others\n", atom->sortfreq,
+                         bin);
+      }
+    } else if (bin > 0.0) {
+      if (comm->me == 0 && (sfc_freq != atom->sortfreq || sfc_bin != bin))
+        utils::logmesg(lmp, "atom_style grain: atoms sorted along a Hilbert curve every {} steps "
+                       "in cells of {:.4g}; atom_modify sort sets others\n", atom->sortfreq, bin);
+      sfc_freq = atom->sortfreq;
+      sfc_bin = bin;
+      sfc_next = 0;
+      atom->userbinsize = std::ldexp(bin, SORT_SHIFT);
+    }
+  } else {
+    sfc_freq = 0;
+  }
+  if (sfc_freq > 0 && atom->firstgroupname)
+    error->all(FLERR, "atom_modify first cannot be used with the sort of atom_style grain; "
+               "turn the sort off with atom_modify sort 0 0");
+
+  // the sort runs in the pre_exchange of fix LDEM_SORT, which must come after every other
+  // fix's (see fix_grain_sort.h): it is (re-)created as the last fix.  This is the init of
+  // the atom style, before Modify::init builds its lists of fixes; deleting and adding a
+  // fix here is what unfix and fix do between runs.
+  int isort = modify->find_fix(SORT_FIX_ID);
+  if (sfc_freq > 0) {
+    if (isort >= 0 && isort != modify->nfix - 1) {
+      modify->delete_fix(isort);
+      isort = -1;
+    }
+    if (isort < 0) modify->add_fix(std::string(SORT_FIX_ID) + " all GRAIN/SORT");
+  } else if (isort >= 0) {
+    modify->delete_fix(isort);
   }
 
   // exchange buffer must hold the largest grain, with the bond records that the
   // bond style keeps per bond slot in a fix property/atom (which sets no size of its own)
   maxexchange = 64 + 2 * atom->bond_per_atom + atom->maxspecial + max_shape_size() +
       atom->bond_per_atom * LDEM::REC_SIZE;
+}
+
+/* ----------------------------------------------------------------------
+   order the local grains along a Hilbert curve, every sfc_freq steps
+   (force: at a run's setup).  Called before comm->exchange(), so some grains
+   may lie just outside the sub-domain: the curve spans the bounding box of
+   the local grains.  Ties (grains in one cell) keep their present order.
+   The permutation is applied in place as LAMMPS' Atom::sort does, through
+   AtomVec::copy(), which also moves the per-atom data of every fix.
+------------------------------------------------------------------------- */
+
+void AtomVecGrain::sort_local(int force)
+{
+  if (sfc_freq <= 0) return;
+  const bigint step = update->ntimestep;
+  if (!force && step < sfc_next) return;
+  sfc_next = (step / sfc_freq) * sfc_freq + sfc_freq;
+
+  const int nlocal = atom->nlocal;
+  if (nlocal < 2) return;
+  double **x = atom->x;
+
+  double lo[3] = {x[0][0], x[0][1], x[0][2]}, hi[3] = {lo[0], lo[1], lo[2]};
+  for (int i = 1; i < nlocal; i++)
+    for (int d = 0; d < 3; d++) {
+      lo[d] = std::min(lo[d], x[i][d]);
+      hi[d] = std::max(hi[d], x[i][d]);
+    }
+  // cells of sfc_bin, coarser if the box would need more than 2^21 per side
+  double inv = 1.0 / sfc_bin;
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const double maxcell = double(1u << LDEM::HILBERT_MAX_BITS) - 1.0;
+  if (extent * inv > maxcell) inv = maxcell / extent;
+  const uint32_t ncell = static_cast<uint32_t>(extent * inv) + 1;
+  int bits = 0;
+  while ((uint64_t(1) << bits) < ncell) bits++;
+
+  sfc_keys.resize(nlocal);
+  for (int i = 0; i < nlocal; i++) {
+    uint32_t c[3];
+    for (int d = 0; d < 3; d++) {
+      const double s = (x[i][d] - lo[d]) * inv;
+      c[d] = s <= 0.0 ? 0u : std::min(static_cast<uint32_t>(s), ncell - 1);
+    }
+    sfc_keys[i] = {LDEM::hilbert_key(c[0], c[1], c[2], bits), i};
+  }
+  std::sort(sfc_keys.begin(), sfc_keys.end());
+
+  // permute[I] = J: the I-th atom of the new order is the J-th of the old one;
+  // current[I] = J: the I-th atom now is the J-th old one
+  sfc_permute.resize(nlocal);
+  sfc_current.resize(nlocal);
+  bool sorted = true;
+  for (int i = 0; i < nlocal; i++) {
+    sfc_permute[i] = sfc_keys[i].second;
+    sfc_current[i] = i;
+    if (sfc_permute[i] != i) sorted = false;
+  }
+  if (sorted) return;
+
+  // One spare slot for the cycles of the permutation, after the ghosts: unlike LAMMPS'
+  // sort (after the exchange, when there are no ghosts) this one runs while the ghosts of
+  // the last step are still stored, and comm->exchange() clears the atom map through their
+  // tags; a ghost overwritten in slot nlocal would leave a stale map entry behind.
+  const int spare = nlocal + atom->nghost;
+  if (spare >= atom->nmax) grow(0);
+  for (int i = 0; i < nlocal; i++) {
+    if (sfc_current[i] == sfc_permute[i]) continue;
+    copy(i, spare, 0);
+    int empty = i;
+    while (sfc_permute[empty] != i) {
+      copy(sfc_permute[empty], empty, 0);
+      empty = sfc_current[empty] = sfc_permute[empty];
+    }
+    copy(spare, empty, 0);
+    sfc_current[empty] = sfc_permute[empty];
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -25,6 +25,8 @@ AtomStyle(grain,AtomVecGrain);
 #include "atom_vec.h"
 #include "ldem_polyhedron.h"
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -82,7 +84,26 @@ class AtomVecGrain : virtual public AtomVec {
 
   static int encoded_size(const Shape &);
 
+  // spatial sort of the local grains along a Hilbert curve (see init()):
+  // called by the LDEM_GRAINS fix before the exchange of atoms between ranks,
+  // where LAMMPS' own sort would come after it; force = at a run's setup
+  void sort_local(int force);
+  int sort_active() const { return sfc_freq > 0; }
+
  private:
+  // sort order: LAMMPS' row-major bins, or the Hilbert curve (default)
+  enum { SORT_BINS = 0, SORT_HILBERT = 1 };
+  // atom->userbinsize = 2^SORT_SHIFT x the cell size while the Hilbert sort is on: LAMMPS'
+  // sort then has one bin and does nothing; any value above SORT_SENTINEL is decoded
+  static constexpr int SORT_SHIFT = 600;
+  static constexpr double SORT_SENTINEL = 1e150;
+  int sort_order;
+  int sfc_freq;         // sort every sfc_freq steps (0 = off)
+  double sfc_bin;       // cell size of the curve
+  bigint sfc_next;      // next step to sort at
+  std::vector<std::pair<uint64_t, int>> sfc_keys;
+  std::vector<int> sfc_permute, sfc_current;
+
   int *num_bond;
   int **bond_type;
   int **nspecial;

@@ -335,31 +335,106 @@ def test_a_quaternion_that_does_not_match_the_polyhedron_is_an_error(cylinder, t
 
 def test_grains_are_sorted_in_space_without_a_pair_style(cylinder, tmp_path):
     """Without a pair cutoff LAMMPS would switch atom sorting off and leave the grains in
-    data-file order; atom_style grain gives the sort bins one mean grain size, so that atoms
-    next to each other in memory are next to each other in space (the bond loop's memory
-    locality).  atom_modify sort 0 0 still turns sorting off."""
+    data-file order (random in space).  atom_style grain sorts them along a Hilbert curve
+    through cells of one mean grain size (the default), or in LAMMPS' row-major bins of one
+    grain size ("atom_style grain sort bins"); atom_modify sort 0 0 turns sorting off.
+    Measured by the memory distance |i - j| (positions in the atom arrays) of the two grains
+    of every bond, which is what the bond loop reads: the Hilbert order keeps bonded grains
+    close in all three directions, the row-major order only along x (a neighbour in z lies
+    a layer of bins away)."""
     shutil.copy(cylinder, tmp_path / "cyl.data")
-    def memory_order_gap(extra):
-        script = HEAD + extra + READ_DATA.format(file="cyl.data") + """
+
+    def order(style, extra):
+        script = HEAD.replace("atom_style grain", style) + extra + \
+            READ_DATA.format(file="cyl.data") + """
 bond_style rbsn/aniso
 bond_coeff * 60e9
 run 0 post no
 write_dump all custom order.dump id x y z
+write_data order.data nocoeff
 """
         res = run_lammps(script, tmp_path)
         assert res.returncode == 0, res.output[-2000:]
         rows = np.loadtxt(tmp_path / "order.dump", skiprows=9)
-        x = rows[:, 1:4]
-        return np.median(np.linalg.norm(np.diff(x, axis=0), axis=1)), res.output
+        where = {int(t): k for k, t in enumerate(rows[:, 0])}
+        bonds = parse_data(tmp_path / "order.data")[1]["Bonds"]
+        dist = np.array([abs(where[int(b[2])] - where[int(b[3])]) for b in bonds])
+        gap = np.median(np.linalg.norm(np.diff(rows[:, 1:4], axis=0), axis=1))
+        return gap, dist, res.output
+
     grain = (np.pi * 0.027**2 * 0.135 / 1000) ** (1 / 3)
-    gap_sorted, out = memory_order_gap("")
+    gap_h, dist_h, out = order("atom_style grain", "")
+    assert "sorted along a Hilbert curve every 1000 steps in cells of" in out
+    gap_b, dist_b, out = order("atom_style grain sort bins", "")
     assert "sorted every 1000 steps in bins of one mean grain size" in out
-    gap_off, out = memory_order_gap("atom_modify sort 0 0.0\n")
-    assert "sorted every" not in out
-    # data-file order (the pre-processor writes its seeds in random order): neighbours in
-    # memory are half the specimen apart; sorted: within about a grain
+    gap_off, dist_off, out = order("atom_style grain", "atom_modify sort 0 0.0\n")
+    assert "sorted" not in out
+    print(f"SORT median bond distance: hilbert {np.median(dist_h):g}, bins "
+          f"{np.median(dist_b):g}, unsorted {np.median(dist_off):g}; gap/grain "
+          f"{gap_h / grain:.2f} {gap_b / grain:.2f} {gap_off / grain:.2f}")
+    # data-file order: neighbours in memory are half the specimen apart, bonded grains a
+    # third of the grains apart; either sort: neighbours in memory within about a grain
     assert gap_off > 4 * grain
-    assert gap_sorted < 2 * grain
+    assert gap_h < 2 * grain and gap_b < 2 * grain
+    assert np.median(dist_off) > 200
+    # the Hilbert order: half the bonds within a few grains in memory, several times closer
+    # than the row-major order (whose z neighbours lie nx * ny bins, about 25 grains, away)
+    assert np.median(dist_h) < 16
+    assert np.median(dist_h) < np.median(dist_b) / 2
+
+
+def test_hilbert_sort_follows_atom_modify_and_stays_the_last_fix(cylinder, tmp_path):
+    """The Hilbert sort runs in the pre_exchange of the internal fix LDEM_SORT, which must
+    come after every other fix (fix neigh/history, for one, moves contact histories out of
+    its neighbour list there).  A fix defined after a run moves LDEM_SORT behind it at the
+    next run; atom_modify sort 0 0 between runs removes it, atom_modify sort N brings it back
+    at the new interval; a restart file keeps it."""
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    res = run_lammps(HEAD + READ_DATA.format(file="cyl.data") + """
+bond_style rbsn/aniso
+bond_coeff * 60e9
+fix nve all nve/grain
+run 0 post no
+fix late all viscous 1e-9
+run 0 post no
+info fixes
+atom_modify sort 0 0.0
+run 0 post no
+info fixes
+atom_modify sort 100 0.002
+run 0 post no
+info fixes
+write_restart s.restart
+""", tmp_path)
+    assert res.returncode == 0, res.output[-2000:]
+    # the restart file carries the request (interval and cell size)
+    res2 = run_lammps("read_restart s.restart\nbond_style rbsn/aniso\nbond_coeff * 60e9\n"
+                      "run 0 post no\n", tmp_path, name="in.second")
+    assert res2.returncode == 0, res2.output[-2000:]
+    assert "sorted along a Hilbert curve every 100 steps in cells of 0.002" in res2.output
+    blocks, cur = [], None
+    for ln in res.output.splitlines():
+        m = re.match(r"Fix\[\s*(\d+)\]:\s+(\S+),", ln)
+        if m:
+            if m.group(1) == "0":
+                cur = []
+                blocks.append(cur)
+            cur.append(m.group(2))
+    assert len(blocks) == 3, res.output[-2000:]
+    assert blocks[0][-2:] == ["late", "LDEM_SORT"]
+    assert "LDEM_SORT" not in blocks[1]
+    assert blocks[2][-1] == "LDEM_SORT"
+    msgs = re.findall(r"sorted along a Hilbert curve every (\d+) steps", res.output)
+    assert msgs == ["1000", "100"], msgs
+
+
+def test_atom_style_grain_sort_keyword_is_checked(tmp_path):
+    for args, msg in (("sort", "atom_style grain sort"), ("sort morton", "unknown order"),
+                      ("order hilbert", "unknown keyword order")):
+        res = run_lammps(HEAD.replace("atom_style grain", "atom_style grain " + args) +
+                         "region b block 0 1 0 1 0 1\ncreate_box 1 b\n", tmp_path)
+        assert res.returncode != 0
+        assert msg in (res.error_message() or res.output), res.output[-1500:]
 
 
 def test_restart2data_on_one_rank(cylinder, tmp_path):

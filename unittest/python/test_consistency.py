@@ -1,6 +1,7 @@
 """The consistency matrix: the same run on 1, 2 and 3 ranks (3 oversubscribed on 2 cores),
 with newton bond on and off, straight through, through write_restart + read_restart
-half-way, and through write_data + read_data half-way.
+half-way, and through write_data + read_data half-way; and on 1 and 2 ranks with the
+grains re-sorted in memory every third step (Hilbert order and LAMMPS' bins).
 
 Five scenes on the same 150-grain Voronoi specimen, stretched and sheared by an initial
 velocity field: plain springs (elastic), springs + fix fictitious-stress in each force
@@ -50,6 +51,15 @@ SCENES = {
 }
 CASES = [(n, newton, mode) for n in (1, 2, 3) for newton in ("on", "off")
          for mode in ("straight", "restart", "data")]
+# the spatial sort of atom_style grain at every third step (reneighbouring at every step):
+# along the Hilbert curve (the default) and in LAMMPS' bins ("atom_style grain sort bins").
+# Sorting permutes every per-atom array of the atom style and of the fixes (bond records,
+# contact history, the fictitious stress, the splitter), so a wrong permutation shows here.
+# "unsorted" (atom_modify sort 0 0) keeps the data file's random order, so that the
+# reference's Hilbert sort at setup is a full permutation of the grains.
+CASES += [(n, "on", mode) for n in (1, 2) for mode in ("hilbert", "bins", "unsorted")]
+CASES += [(2, "off", "hilbert")]
+RESORT = "atom_modify sort 3 0.0\nneigh_modify every 1 delay 0 check no\n"
 READ = READ_DATA + " extra/bond/per/atom 16 extra/special/per/atom 32"
 FINAL = """write_dump all custom final.dump id x y z vx vy vz fx fy fz tqx tqy tqz modify sort id format float %.17g
 write_data final.data nocoeff
@@ -64,9 +74,10 @@ def specimen(tmp_path_factory):
     return d / "spec.data"
 
 
-def head(newton):
+def head(newton, order=None):
+    style = "atom_style grain" + (f" sort {order}" if order else "")
     return f"""units si
-atom_style grain
+{style}
 atom_modify map array
 boundary s s s
 comm_modify vel yes cutoff 0.02
@@ -91,7 +102,11 @@ def thermo(scene):
 def first_part(scene, newton, mode, data):
     r = SCENES[scene]["rate"]
     c = L / 2
-    start = head(newton) + READ.format(file=str(data)) + "\nbond_style rbsn/aniso\n" + setup_commands(scene)
+    sorting = mode in ("hilbert", "bins", "unsorted")
+    extra = {"hilbert": RESORT, "bins": RESORT, "unsorted": "atom_modify sort 0 0.0\n"}
+    start = head(newton, mode if mode in ("hilbert", "bins") else None) + \
+        READ.format(file=str(data)) + "\nbond_style rbsn/aniso\n" + setup_commands(scene) + \
+        extra.get(mode, "")
     start += f"""variable vx atom {r}*(x-{c})+{0.3 * r}*(y-{c})
 variable vy atom {-0.5 * r}*(y-{c})+{0.2 * r}*(z-{c})
 variable vz atom {0.4 * r}*(z-{c})-{0.25 * r}*(x-{c})
@@ -99,7 +114,7 @@ velocity all set v_vx v_vy v_vz units box
 compute gdt all grain/timestep
 """ + thermo(scene).replace("thermo_style custom step", "thermo_style custom step c_gdt") + \
         f"run {STEPS}\n" + thermo(scene)
-    if mode == "straight":
+    if mode == "straight" or sorting:
         return start + f"run {STEPS}\n" + FINAL
     if mode == "restart":
         return start + "write_restart mid.restart\n"
@@ -131,7 +146,7 @@ def run_case(specimen, tmp_path, scene, nprocs, newton, mode):
     res = run_lammps(first_part(scene, newton, mode, specimen), d, nprocs=nprocs)
     assert res.returncode == 0, res.output[-3000:]
     log = res.log
-    if mode != "straight":
+    if mode in ("restart", "data"):
         res = run_lammps(second_part(scene, newton, mode), d, nprocs=nprocs, name="in.second")
         assert res.returncode == 0, res.output[-3000:]
         log += res.log
