@@ -11,6 +11,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_bond_history.h"
+#include "fix_fictitious_stress.h"
 #include "fix_grain_data.h"
 #include "fix_store_local.h"
 #include "force.h"
@@ -21,6 +22,7 @@
 #include "update.h"
 
 #include "ldem_fracture.h"
+#include "ldem_lsq.h"
 #include "ldem_polyhedron.h"
 #include "ldem_rbsn.h"
 #include "ldem_record.h"
@@ -37,9 +39,10 @@ using namespace LDEM;
 BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     Bond(_lmp), E(nullptr), alpha(nullptr), breakable(nullptr), strength(nullptr),
     contact(nullptr), fracture_on(0), nbreak_local(0), defer_groupbit(0), bstate(nullptr),
-    fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
+    fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
-    fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0)
+    fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
+    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0)
 {
   writedata = 1;
   comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
@@ -239,6 +242,7 @@ void BondRBSNAniso::init_style()
   fix_bond_history->setflag = setflag;
   // set again by fix fictitious-stress in its init(), which comes after this
   defer_groupbit = 0;
+  fict = nullptr;
 }
 
 /* ----------------------------------------------------------------------
@@ -468,28 +472,33 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   ev_init(eflag, vflag);
   update_rotations();
 
-  if (fracture_on) {
-    if (defer_groupbit && neighbor->nbondlist > nbstate_max) {
-      nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
-      memory->destroy(bstate);
-      memory->create(bstate, nbstate_max, 9, "bond:bstate");
-    }
-    if (evflag) {
-      if (force->newton_bond) eval<1, 1, 1>();
-      else eval<0, 1, 1>();
-    } else {
-      if (force->newton_bond) eval<1, 0, 1>();
-      else eval<0, 0, 1>();
-    }
-  } else {
-    if (evflag) {
-      if (force->newton_bond) eval<1, 1, 0>();
-      else eval<0, 1, 0>();
-    } else {
-      if (force->newton_bond) eval<1, 0, 0>();
-      else eval<0, 0, 0>();
-    }
+  if (fracture_on && defer_groupbit && neighbor->nbondlist > nbstate_max) {
+    nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
+    memory->destroy(bstate);
+    memory->create(bstate, nbstate_max, 9, "bond:bstate");
   }
+  // fix fictitious-stress: its sums in this loop (dynamics only; the fix does not act in
+  // minimization)
+  fs_acc = fs_facet = nullptr;
+  if (fict && update->whichflag == 1) {
+    fs_acc = fict->begin_tally(&fs_facet);
+    fs_groupbit = fict->tally_groupbit();
+  }
+  const int newton = force->newton_bond;
+  if (fracture_on) {
+    if (evflag) newton ? eval_fict<1, 1, 1>() : eval_fict<0, 1, 1>();
+    else newton ? eval_fict<1, 0, 1>() : eval_fict<0, 0, 1>();
+  } else {
+    if (evflag) newton ? eval_fict<1, 1, 0>() : eval_fict<0, 1, 0>();
+    else newton ? eval_fict<1, 0, 0>() : eval_fict<0, 0, 0>();
+  }
+}
+
+template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval_fict()
+{
+  if (!fs_acc) eval<NEWTON, EVFLAG, FRAC, 0>();
+  else if (!fs_facet) eval<NEWTON, EVFLAG, FRAC, 1>();
+  else eval<NEWTON, EVFLAG, FRAC, 2>();
 }
 
 /* ----------------------------------------------------------------------
@@ -498,9 +507,14 @@ void BondRBSNAniso::compute(int eflag, int vflag)
    intact bonds of breakable types are checked against Eq. 1 and 2 on their
    spring force, or, where fix fictitious-stress adds a facet force, their
    spring state is kept for that fix to decide on the total force.
+   FICT (fix fictitious-stress): the least-squares sums of the fix's strain
+   estimate from the intact bonds (after this step's ruptures), the broken
+   bonds counted per grain, and with FICT 2 the facet point, normal and half
+   area that the fix's force average needs, per bond (half area -1 where the
+   fix does not act): the same sums in the same order as the fix's own loop.
 ------------------------------------------------------------------------- */
 
-template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
+template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
 {
   double **x = atom->x;
   double **f = atom->f;
@@ -513,10 +527,17 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
   double **bondstore = fix_bond_history->bondstore;
   const int *mask = atom->mask;
 
+  double **facc = fs_acc, **ffacet = fs_facet;
+  const int fbit = fs_groupbit;
+  constexpr int HALF_AREA = lsq::FACET_HALF_AREA;
+
   double F[3], TA[3], TB[3];
   for (int n = 0; n < nbondlist; n++) {
     const int type = bondlist[n][2];
-    if (type <= 0) continue;
+    if (type <= 0) {
+      if (FICT == 2) ffacet[n][HALF_AREA] = -1.0;
+      continue;
+    }
     int a = bondlist[n][0], b = bondlist[n][1];
     record::order_ends(tag, a, b);
     double ebond;
@@ -569,6 +590,27 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval()
     if (EVFLAG)
       ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], x[a][0] - x[b][0],
                    x[a][1] - x[b][1], x[a][2] - x[b][2]);
+    if (FICT) {
+      const double *rec = bondstore[n];
+      double *fc = FICT == 2 ? ffacet[n] : nullptr;
+      if (!(mask[a] & mask[b] & fbit)) {
+        if (FICT == 2) fc[HALF_AREA] = -1.0;
+      } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
+        // broken facets leave the estimate; counted for its conditioning test
+        if (NEWTON || a < nlocal) facc[a][lsq::ACC_BROKEN] += 1.0;
+        if (NEWTON || b < nlocal) facc[b][lsq::ACC_BROKEN] += 1.0;
+        if (FICT == 2) fc[HALF_AREA] = -1.0;
+      } else {
+        lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b],
+                        (NEWTON || a < nlocal) ? facc[a] : nullptr,
+                        (NEWTON || b < nlocal) ? facc[b] : nullptr);
+        if (FICT == 2) {
+          lsq::facet_point_normal(rec, x[a], x[b], rotmat[a], rotmat[b], fc + lsq::FACET_P,
+                                  fc + lsq::FACET_N);
+          fc[HALF_AREA] = 0.5 * rec[REC_AREA];
+        }
+      }
+    }
   }
 }
 

@@ -61,6 +61,10 @@ class BondRBSNAniso : public Bond {
   // plus Ffict, the fictitious facet force on a (lab frame); returns the
   // mode of failure, 0 if the bond holds
   int check_deferred(int n, int a, int b, const double *Ffict);
+  // fix fictitious-stress (force average, lever or compact), set in its init(): the force
+  // loop also makes that fix's least-squares sums (and facet data), so that the fix need
+  // not loop over the bonds again.  nullptr: no such fix (reset in init_style)
+  class FixFictitiousStress *fict;
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
   // per atom, for the time-step estimate; arrays of length nall x 3.
@@ -98,7 +102,13 @@ class BondRBSNAniso : public Bond {
   void store_records();
   void record_from_face(int, int, double *);
   void update_rotations();
-  template <int NEWTON, int EVFLAG, int FRAC> void eval();
+  // this step's fused tally (compute() sets them from fict): accumulators, facet data,
+  // the fix's group bit
+  double **fs_acc, **fs_facet;
+  int fs_groupbit;
+  template <int NEWTON, int EVFLAG, int FRAC> void eval_fict();
+  // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data
+  template <int NEWTON, int EVFLAG, int FRAC, int FICT> void eval();
 };
 
 }    // namespace LAMMPS_NS

@@ -19,6 +19,7 @@
 
 #include "atom_vec_grain.h"
 #include "ldem_estimator.h"
+#include "ldem_lsq.h"
 #include "ldem_rbsn.h"
 #include "ldem_record.h"
 
@@ -30,10 +31,10 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-// per grain: the least-squares sums S (9) and M (9), the number of broken bonds; for the
-// symmetric form also the weighted sum sum u (x) g (9) and the number of bonds without
-// valid weights (a split facet, a partner outside the group)
-static constexpr int ACC_BROKEN = 18, NACC = 19;
+// per grain: the least-squares sums S (9) and M (9), the number of broken bonds
+// (LDEM::lsq::ACC_BROKEN = 18, NACC = 19)
+using LDEM::lsq::ACC_BROKEN;
+using LDEM::lsq::NACC;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
 // weights (a split facet, a partner outside the group); pass 2, only for grains that
 // have either, the least-squares sums S (9) and M (9)
@@ -59,8 +60,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0),
     nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
-    nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), avec(nullptr),
-    bond(nullptr)
+    nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
+    maxfacets(0), fused_ready(0), fused_facets(0), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -159,6 +160,7 @@ FixFictitiousStress::~FixFictitiousStress()
   memory->destroy(gl);
   memory->destroy(ts);
   memory->destroy(wbuf);
+  memory->destroy(facets);
 }
 
 int FixFictitiousStress::setmask()
@@ -194,6 +196,10 @@ void FixFictitiousStress::init()
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
   if (bond->fracture_on) bond->defer_groupbit = groupbit;
+  // the bond loop makes the least-squares sums (and, for force average, the facet data)
+  // in its own pass over the bonds; not for the symmetric form, whose sums differ
+  bond->fict = fmode == FORCE_SYMMETRIC ? nullptr : this;
+  fused_ready = fused_facets = 0;
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on)
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
                    "with broken facets use the least-squares estimator, whose forces are not in "
@@ -248,6 +254,37 @@ void FixFictitiousStress::grow()
     if (fmode == FORCE_SYMMETRIC) memory->create(ts, nmax, NTS, "fictitious-stress:ts");
   }
 }
+
+/* ----------------------------------------------------------------------
+   called by bond_style rbsn/aniso at the start of its force loop (runs, not
+   minimization): the accumulators of this step, zeroed, for the bond loop to
+   make the least-squares sums in; with force average also the per-bond facet
+   data for apply_forces() (*facet; else nullptr).  compute_strain_and_stress()
+   then skips its own loop over the bonds.
+------------------------------------------------------------------------- */
+
+double **FixFictitiousStress::begin_tally(double ***facet)
+{
+  grow();
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
+  fused_ready = 1;
+  *facet = nullptr;
+  if (fmode == FORCE_AVERAGE) {
+    const int nb = neighbor->nbondlist;
+    if (nb > maxfacets) {
+      maxfacets = nb + nb / 4 + 16;
+      memory->destroy(facets);
+      memory->create(facets, maxfacets, lsq::NFACET, "fictitious-stress:facets");
+    }
+    fused_facets = 1;
+    *facet = facets;
+  }
+  return acc;
+}
+
+/* ---------------------------------------------------------------------- */
 
 void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
 {
@@ -328,34 +365,6 @@ static bool lsq_inverse(const double *M, double cmax, double *Mi)
   return true;
 }
 
-// the least-squares sums of one bond end: S += w u (x) d0, M += w d0 (x) d0
-static inline void lsq_tally(double *s, double w, const double *u, const double *d0)
-{
-  for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++) {
-      s[3 * p + q] += w * u[p] * d0[q];
-      s[9 + 3 * p + q] += w * d0[p] * d0[q];
-    }
-}
-
-/* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
-   R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame), with D the
-   current vector from A's nucleus to B's; the reference vectors are h n and
-   -h n_B. */
-static inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
-                                 const double *Ra, const double *Rb, double *uA, double *uB)
-{
-  double NA[3], NB[3], D[3];
-  rbsn::matvec(Ra, rec + REC_PA, NA);
-  rbsn::matvec(Rb, rec + REC_PB, NB);
-  for (int k = 0; k < 3; k++) D[k] = (xb[k] + NB[k]) - (xa[k] + NA[k]);
-  const double h = rec[REC_H];
-  for (int k = 0; k < 3; k++) {
-    uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
-    uB[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) + h * rec[REC_NB + k];
-  }
-}
-
 // G = S M^-1 of the least-squares estimator and its strain e = sym(G)
 static inline void lsq_strain(const double *S, const double *Mi, double *G, double *e)
 {
@@ -397,33 +406,29 @@ void FixFictitiousStress::compute_strain_and_stress()
   double **rot = bond->rotations();
   const int frac = bond->fracture_on;
 
-  for (int i = 0; i < nall; i++)
-    for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
-
-  for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
-    const double *rec = bondstore[n];
-    int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    if (frac && rec[REC_STATE] != BOND_INTACT) {
-      // broken facets leave the estimate; count them for the conditioning test
-      if (newton || a < nlocal) acc[a][ACC_BROKEN] += 1.0;
-      if (newton || b < nlocal) acc[b][ACC_BROKEN] += 1.0;
-      continue;
-    }
-    const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
-    double uA[3], uB[3], d0[3];
-    nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
-    if (newton || a < nlocal) {
-      for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
-      lsq_tally(acc[a], w, uA, d0);
-    }
-    if (newton || b < nlocal) {
-      for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
-      lsq_tally(acc[b], w, uB, d0);
+  // The sums are usually made by bond_style rbsn/aniso in its own loop over the bonds
+  // (begin_tally(), fused_ready): then only the communication and the per-grain part
+  // are left here.  The same loop otherwise.
+  if (!fused_ready) {
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
+    for (int n = 0; n < nbondlist; n++) {
+      if (bondlist[n][2] <= 0) continue;
+      if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
+      const double *rec = bondstore[n];
+      int a = bondlist[n][0], b = bondlist[n][1];
+      record::order_ends(tag, a, b);
+      if (frac && rec[REC_STATE] != BOND_INTACT) {
+        // broken facets leave the estimate; count them for the conditioning test
+        if (newton || a < nlocal) acc[a][ACC_BROKEN] += 1.0;
+        if (newton || b < nlocal) acc[b][ACC_BROKEN] += 1.0;
+        continue;
+      }
+      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], (newton || a < nlocal) ? acc[a] : nullptr,
+                      (newton || b < nlocal) ? acc[b] : nullptr);
     }
   }
+  fused_ready = 0;
   if (newton) {
     comm->reverse_comm(this);    // acc: nacc values per grain
   }
@@ -606,7 +611,7 @@ void FixFictitiousStress::compute_symmetric()
       continue;
     }
     double uA[3], uB[3];
-    nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
+    lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
     if (ta) {
       double *s = acc[a];
       if (rec[REC_GOKA] == 1.0) {
@@ -658,14 +663,14 @@ void FixFictitiousStress::compute_symmetric()
       if (frac && rec[REC_STATE] != BOND_INTACT) continue;
       const double w = rec[REC_KA], h = rec[REC_H];
       double uA[3], uB[3], d0[3];
-      nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
+      lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
       if (la) {
         for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
-        lsq_tally(acc[a] + SYM_S, w, uA, d0);
+        lsq::tally(acc[a] + SYM_S, w, uA, d0);
       }
       if (lb) {
         for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
-        lsq_tally(acc[b] + SYM_S, w, uB, d0);
+        lsq::tally(acc[b] + SYM_S, w, uB, d0);
       }
     }
     if (newton) {
@@ -875,10 +880,8 @@ void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm
   double **rot = bond->rotations();
   const double *rec = bond->history()->bondstore[n];
   const double *Sa = sf[a], *Sb = sf[b];
-  double armA[3], armB[3];
-  rbsn::matvec(rot[a], rec + REC_ARMA, armA);
-  rbsn::matvec(rot[b], rec + REC_ARMB, armB);
-  for (int k = 0; k < 3; k++) pm[k] = 0.5 * (x[a][k] + armA[k] + x[b][k] + armB[k]);
+  double nl[3];
+  lsq::facet_point_normal(rec, x[a], x[b], rot[a], rot[b], pm, nl);
   auto sdot = [](const double *S, const double *v, double *out) {
     out[0] = S[0] * v[0] + S[3] * v[1] + S[4] * v[2];
     out[1] = S[3] * v[0] + S[1] * v[1] + S[5] * v[2];
@@ -899,8 +902,7 @@ void FixFictitiousStress::facet_force(int n, int a, int b, double *F, double *pm
     for (int k = 0; k < 3; k++) F[k] = w * (fa[k] - fb[k]);
     return;
   }
-  double nl[3], fa[3], fb[3];
-  rbsn::matvec(rot[a], rec + REC_N, nl);
+  double fa[3], fb[3];
   sdot(Sa, nl, fa);
   sdot(Sb, nl, fb);
   if (MODE == FORCE_COMPACT) {
@@ -948,13 +950,34 @@ void FixFictitiousStress::apply_forces()
   const int nlocal = atom->nlocal;
   double F[3], pm[3], l[3], c[3];
 
+  // force average after a fused tally: the bond loop left the facet point, normal and
+  // half area of every bond this fix acts on (half area -1: not one of them), so that this pass reads
+  // neither the records nor the rotations
+  double **facet = (MODE == FORCE_AVERAGE && fused_facets) ? facets : nullptr;
+  fused_facets = 0;
   for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
-    if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    facet_force<MODE>(n, a, b, F, pm);
+    if (facet) {
+      const double *fc = facet[n];
+      const double half_area = fc[lsq::FACET_HALF_AREA];
+      if (half_area < 0.0) continue;
+      record::order_ends(tag, a, b);
+      const double *nl = fc + lsq::FACET_N, *Sa = sf[a], *Sb = sf[b];
+      for (int k = 0; k < 3; k++) pm[k] = fc[lsq::FACET_P + k];
+      const double fa[3] = {Sa[0] * nl[0] + Sa[3] * nl[1] + Sa[4] * nl[2],
+                            Sa[3] * nl[0] + Sa[1] * nl[1] + Sa[5] * nl[2],
+                            Sa[4] * nl[0] + Sa[5] * nl[1] + Sa[2] * nl[2]};
+      const double fb[3] = {Sb[0] * nl[0] + Sb[3] * nl[1] + Sb[4] * nl[2],
+                            Sb[3] * nl[0] + Sb[1] * nl[1] + Sb[5] * nl[2],
+                            Sb[4] * nl[0] + Sb[5] * nl[1] + Sb[2] * nl[2]};
+      for (int k = 0; k < 3; k++) F[k] = half_area * (fa[k] + fb[k]);
+    } else {
+      if (bondlist[n][2] <= 0) continue;
+      if (!(mask[a] & mask[b] & groupbit)) continue;
+      if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
+      record::order_ends(tag, a, b);
+      facet_force<MODE>(n, a, b, F, pm);
+    }
     // rupture on the total facet force; a failed facet gets no fictitious force
     if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     if (NEWTON || a < nlocal) {
@@ -1116,5 +1139,5 @@ double FixFictitiousStress::memory_usage()
 {
   return (double) nmax *
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0)) *
-      sizeof(double);
+      sizeof(double) + (double) maxfacets * lsq::NFACET * sizeof(double);
 }

@@ -51,6 +51,13 @@ class FixFictitiousStress : public Fix {
   void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
+
+  // for bond_style rbsn/aniso, at the start of its force loop: this step's zeroed
+  // accumulators (LDEM::lsq layout), into which the loop makes the least-squares sums of
+  // the bonds of this fix's group; *facet: per-bond facet data for force average (the
+  // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
+  double **begin_tally(double ***facet);
+  int tally_groupbit() const { return groupbit; }
   double memory_usage() override;
 
   // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)
@@ -81,6 +88,11 @@ class FixFictitiousStress : public Fix {
   bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
   bigint nlsq;        // this rank's grains with the least-squares estimate (symmetric form)
   double elocal;      // fictitious strain energy of this rank's grains (last step)
+  double **facets;    // per bond, force average: facet point (3), normal (3), half area
+                      // (-1: the fix does not act on the bond), from the bond loop
+  int maxfacets;
+  int fused_ready;    // the bond loop made this step's sums (begin_tally)
+  int fused_facets;   // ... and the facet data
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 

@@ -1,0 +1,86 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
+
+   The per-bond pieces of the strain estimate of fix fictitious-stress
+   (corotational least squares on the nucleus displacements, body frame of
+   each grain) and of its facet force.  Shared by the fix and by the bond
+   loop of bond_style rbsn/aniso, which computes them in its own pass over
+   the bonds when the fix asks it to (the records, positions and rotations
+   of a bond are then read once per step instead of three times).
+   Header-only, no LAMMPS.
+------------------------------------------------------------------------- */
+
+#ifndef LDEM_LSQ_H
+#define LDEM_LSQ_H
+
+#include "ldem_rbsn.h"
+
+namespace LDEM {
+namespace lsq {
+
+// per grain: the least-squares sums S (9) and M (9) and the number of broken bonds
+static constexpr int ACC_S = 0, ACC_M = 9, ACC_BROKEN = 18, NACC = 19;
+
+// the least-squares sums of one bond end: S += w u (x) d0, M += w d0 (x) d0
+inline void tally(double *s, double w, const double *u, const double *d0)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) {
+      s[3 * p + q] += w * u[p] * d0[q];
+      s[9 + 3 * p + q] += w * d0[p] * d0[q];
+    }
+}
+
+/* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
+   R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame), with D the
+   current vector from A's nucleus to B's; the reference vectors are h n and
+   -h n_B. */
+inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
+                          const double *Ra, const double *Rb, double *uA, double *uB)
+{
+  double NA[3], NB[3], D[3];
+  rbsn::matvec(Ra, rec + REC_PA, NA);
+  rbsn::matvec(Rb, rec + REC_PB, NB);
+  for (int k = 0; k < 3; k++) D[k] = (xb[k] + NB[k]) - (xa[k] + NA[k]);
+  const double h = rec[REC_H];
+  for (int k = 0; k < 3; k++) {
+    uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
+    uB[k] = -(Rb[k] * D[0] + Rb[3 + k] * D[1] + Rb[6 + k] * D[2]) + h * rec[REC_NB + k];
+  }
+}
+
+// both ends of an intact bond (a: the smaller ID): the sums of each end that this rank
+// keeps (tally_a, tally_b: the end is owned here or newton bond is on)
+inline void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
+                       const double *Rb, double *acc_a, double *acc_b)
+{
+  const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
+  double uA[3], uB[3], d0[3];
+  nucleus_jumps(rec, xa, xb, Ra, Rb, uA, uB);
+  if (acc_a) {
+    for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
+    tally(acc_a, w, uA, d0);
+  }
+  if (acc_b) {
+    for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
+    tally(acc_b, w, uB, d0);
+  }
+}
+
+// the point and normal of the facet force (force average): the midpoint of the two
+// grains' images of the facet centroid, and A's facet normal (lab frame)
+static constexpr int FACET_P = 0, FACET_N = 3, FACET_HALF_AREA = 6, NFACET = 7;
+inline void facet_point_normal(const double *rec, const double *xa, const double *xb,
+                               const double *Ra, const double *Rb, double *pm, double *nl)
+{
+  double armA[3], armB[3];
+  rbsn::matvec(Ra, rec + REC_ARMA, armA);
+  rbsn::matvec(Rb, rec + REC_ARMB, armB);
+  for (int k = 0; k < 3; k++) pm[k] = 0.5 * (xa[k] + armA[k] + xb[k] + armB[k]);
+  rbsn::matvec(Ra, rec + REC_N, nl);
+}
+
+}    // namespace lsq
+}    // namespace LDEM
+
+#endif
