@@ -1,5 +1,6 @@
 // RBSN facet-bond kernel (src/LDEM/ldem_rbsn.h): one bond, each of the six spring modes
 // prescribed alone, against the analytic forces and moments; rigid motions give nothing.
+#include "ldem_lsq.h"
 #include "ldem_rbsn.h"
 
 #include <Eigen/Geometry>
@@ -223,3 +224,50 @@ TEST(RBSNKernel, RotationVectorSeriesMatchesClosedForm)
   EXPECT_GT(n_closed, 100);
 }
 
+
+// The facet output of rbsn_bond (what fix fictitious-stress's force average reads from the
+// bond loop) is exactly what the fix computes on its own (LDEM::lsq::facet_point_normal):
+// the force point is the midpoint of the two facet points, the normal A's facet normal.
+// Bit for bit, so that the fused bond loop does not change a result; and the forces and
+// torques do not depend on whether the output is asked for.
+TEST(RBSNKernel, FacetOutputIsTheFixsFacetPointAndNormal)
+{
+  Pair P(0.3, 0.8);
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; trial++) {
+    const Eigen::Matrix3d Rall =
+        Eigen::AngleAxisd(3.0 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+            .toRotationMatrix();
+    const Eigen::Matrix3d Rb =
+        Rall * Eigen::AngleAxisd(1e-3 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+                   .toRotationMatrix();
+    const Eigen::Vector3d xA(U(gen), U(gen), U(gen));
+    const Eigen::Vector3d xB = xA + Rall * Eigen::Vector3d(P.h, 0, 0) +
+        1e-5 * Eigen::Vector3d(U(gen), U(gen), U(gen));
+    Eigen::Quaterniond qa(Rall), qb(Rb);
+    double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
+    double rA[9], rB[9];
+    rbsn::quat_to_mat(qA, rA);
+    rbsn::quat_to_mat(qB, rB);
+    double f0[3], ta0[3], tb0[3], f1[3], ta1[3], tb1[3], facet[6], pm[3], nl[3];
+    rbsn_bond(P.rec, P.E, P.alpha, xA.data(), xB.data(), rA, rB, qA, qB, f0, ta0, tb0);
+    rbsn_bond(P.rec, P.E, P.alpha, xA.data(), xB.data(), rA, rB, qA, qB, f1, ta1, tb1, nullptr,
+              facet);
+    lsq::facet_point_normal(P.rec, xA.data(), xB.data(), rA, rB, pm, nl);
+    for (int k = 0; k < 3; k++) {
+      EXPECT_EQ(facet[k], pm[k]);
+      EXPECT_EQ(facet[3 + k], nl[k]);
+      EXPECT_EQ(f0[k], f1[k]);
+      EXPECT_EQ(ta0[k], ta1[k]);
+      EXPECT_EQ(tb0[k], tb1[k]);
+    }
+    // and the point is the midpoint of the two grains' images of the facet centroid
+    const Eigen::Vector3d cA = xA + Rall * Eigen::Vector3d(P.h / 2, 0, 0);
+    const Eigen::Vector3d cB = xB + Rb * Eigen::Vector3d(-P.h / 2, 0, 0);
+    const Eigen::Vector3d mid = 0.5 * (cA + cB);
+    for (int k = 0; k < 3; k++) EXPECT_NEAR(facet[k], mid[k], 1e-14);
+    const Eigen::Vector3d n = Rall * ex;
+    for (int k = 0; k < 3; k++) EXPECT_NEAR(facet[3 + k], n[k], 1e-14);
+  }
+}

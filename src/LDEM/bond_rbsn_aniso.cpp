@@ -540,10 +540,13 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     }
     int a = bondlist[n][0], b = bondlist[n][1];
     record::order_ends(tag, a, b);
+    // force average of fix fictitious-stress: the spring kernel leaves the facet point and
+    // normal of an intact bond where that fix reads them (the same values it would compute)
+    double *fc = FICT == 2 ? ffacet[n] : nullptr;
     double ebond;
     if (!FRAC) {
       ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b],
-                        quat[a], quat[b], F, TA, TB);
+                        quat[a], quat[b], F, TA, TB, nullptr, fc);
     } else {
       double *rec = bondstore[n];
       if (rec[REC_STATE] != BOND_INTACT) {
@@ -551,7 +554,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       } else {
         BondState st;
         ebond = rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a],
-                          quat[b], F, TA, TB, &st);
+                          quat[b], F, TA, TB, &st, fc);
         if (breakable[type]) {
           if (mask[a] & mask[b] & defer_groupbit) {
             double *bs = bstate[n];
@@ -592,7 +595,6 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
                    x[a][1] - x[b][1], x[a][2] - x[b][2]);
     if (FICT) {
       const double *rec = bondstore[n];
-      double *fc = FICT == 2 ? ffacet[n] : nullptr;
       if (!(mask[a] & mask[b] & fbit)) {
         if (FICT == 2) fc[HALF_AREA] = -1.0;
       } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
@@ -604,11 +606,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b],
                         (NEWTON || a < nlocal) ? facc[a] : nullptr,
                         (NEWTON || b < nlocal) ? facc[b] : nullptr);
-        if (FICT == 2) {
-          lsq::facet_point_normal(rec, x[a], x[b], rotmat[a], rotmat[b], fc + lsq::FACET_P,
-                                  fc + lsq::FACET_N);
-          fc[HALF_AREA] = 0.5 * rec[REC_AREA];
-        }
+        // (point and normal from rbsn_bond above: the bond is intact, so the spring
+        // kernel computed it, and a rupture in this step would have made it a contact)
+        if (FICT == 2) fc[HALF_AREA] = 0.5 * rec[REC_AREA];
       }
     }
   }

@@ -236,6 +236,7 @@ inline void rbsn_make_record(double area, const double *c, const double *n, cons
 struct FacetKinematics {
   double nl[3], sl[3], tl[3];
   double d[3];
+  double pm[3];    // the midpoint of the two facet points (lab)
   double lA[3], lB[3];
 };
 
@@ -251,9 +252,9 @@ inline void facet_kinematics(const double *rec, const double *xA, const double *
   cross(fk.nl, fk.sl, fk.tl);
   for (int k = 0; k < 3; k++) {
     fk.d[k] = (xB[k] + armB[k]) - (xA[k] + armA[k]);
-    const double pm = 0.5 * (xA[k] + armA[k] + xB[k] + armB[k]);
-    fk.lA[k] = pm - xA[k];
-    fk.lB[k] = pm - xB[k];
+    fk.pm[k] = 0.5 * (xA[k] + armA[k] + xB[k] + armB[k]);
+    fk.lA[k] = fk.pm[k] - xA[k];
+    fk.lB[k] = fk.pm[k] - xB[k];
   }
 }
 
@@ -280,15 +281,22 @@ struct BondState {
 /* Forces and torques of one RBSN bond.
    xA, xB: centres; RA, RB: rotation matrices (body -> lab, row-major);
    qA, qB: the quaternions; E: E_R; alpha: shear/torsion ratio.
-   Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy. */
+   Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy.
+   facet (optional): the force point (the midpoint of the two facet points) and
+   the lab-frame normal, 6 values, for fix fictitious-stress. */
 inline double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
                         const double *xB, const double *RA, const double *RB, const double *qA,
                         const double *qB, double *F, double *TA, double *TB,
-                        BondState *state = nullptr)
+                        BondState *state = nullptr, double *facet = nullptr)
 {
   using namespace rbsn;
   FacetKinematics fk;
   facet_kinematics(rec, xA, xB, RA, RB, fk);
+  if (facet)
+    for (int k = 0; k < 3; k++) {
+      facet[k] = fk.pm[k];
+      facet[3 + k] = fk.nl[k];
+    }
   const double *nl = fk.nl, *sl = fk.sl, *tl = fk.tl;
 
   // displacement jump of the two material points at the facet centroid
