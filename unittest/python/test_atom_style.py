@@ -428,13 +428,16 @@ write_restart s.restart
     assert msgs == ["1000", "100"], msgs
 
 
-def test_atom_style_grain_sort_keyword_is_checked(tmp_path):
-    for args, msg in (("sort", "atom_style grain sort"), ("sort morton", "unknown order"),
-                      ("order hilbert", "unknown keyword order")):
-        res = run_lammps(HEAD.replace("atom_style grain", "atom_style grain " + args) +
-                         "region b block 0 1 0 1 0 1\ncreate_box 1 b\n", tmp_path)
-        assert res.returncode != 0
-        assert msg in (res.error_message() or res.output), res.output[-1500:]
+@pytest.mark.parametrize("args,message", [
+    ("sort", "atom_style grain sort"),
+    ("sort morton", "atom_style grain sort morton: unknown order (use hilbert or bins)"),
+    ("order hilbert", "atom_style grain: unknown keyword order (the only keyword is sort)"),
+])
+def test_atom_style_grain_sort_keyword_is_checked(tmp_path, args, message):
+    res = run_lammps(HEAD.replace("atom_style grain", "atom_style grain " + args) +
+                     "region b block 0 1 0 1 0 1\ncreate_box 1 b\n", tmp_path)
+    assert res.returncode != 0
+    assert message in (res.error_message() or res.output), res.output[-1500:]
 
 
 def test_restart2data_on_one_rank(cylinder, tmp_path):
