@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """Benchmark: bond_style rbsn/aniso against LAMMPS' bpm/rotational on the same grains and
 the same bond graph, alternating runs in one invocation (the machine is noisy), on 1 and
-2 MPI ranks.  Prints bond-steps per second from LAMMPS' own "Bond" timing line.
+2 MPI ranks.  Prints bond-steps per second from LAMMPS' own "Bond" timing line, and the
+whole step (LAMMPS' loop time: bonds, integration, communication) of rbsn/aniso alone, of
+rbsn/aniso with fix fictitious-stress (the TI elasticity, force average) and of
+bpm/rotational.
 
     bench/rbsn/rbsn_vs_bpm.py --build build [--grains 10000] [--steps 1000] [--repeat 3]
 
@@ -73,6 +76,8 @@ timestep 2e-8
 thermo 100000
 run {steps}
 """
+RBSN_TI = RBSN.replace("fix 1 all nve/grain", "fix ti all fictitious-stress 54.4e9 68.3e9 17.1e9 0.2 0.3\n"
+                                               "fix 1 all nve/grain")
 BPM = COMMON + """atom_style bpm/sphere
 atom_modify map array
 read_data bpm.data
@@ -106,11 +111,16 @@ print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} c
       f"median of {args.repeat}\n")
 print("| ranks | rbsn/aniso | bpm/rotational | ratio |")
 print("|---|---|---|---|")
+loops = []
 for nr in [int(r) for r in args.ranks.split(",")]:
-    t = {"rbsn/aniso": [], "bpm/rotational": []}
+    t = {"rbsn/aniso": [], "bpm/rotational": [], "ti": []}
     for rep in range(args.repeat):
         t["rbsn/aniso"].append(bond_time(RBSN, nr))
+        t["ti"].append(bond_time(RBSN_TI, nr))
         t["bpm/rotational"].append(bond_time(BPM, nr))
+    loops.append((nr, *(1e3 * statistics.median(x[1] for x in t[k]) / args.steps
+                        for k in ("rbsn/aniso", "ti", "bpm/rotational"))))
+    del t["ti"]
     res, cell = {}, {}
     for k, v in t.items():
         tb = statistics.median(x[0] for x in v)
@@ -118,3 +128,9 @@ for nr in [int(r) for r in args.ranks.split(",")]:
         cell[k] = f"{res[k]:.2e} bond-steps/s (Bond {tb:.2f} s)"
     print(f"| {nr} | {cell['rbsn/aniso']} | {cell['bpm/rotational']} | "
           f"{res['rbsn/aniso'] / res['bpm/rotational']:.2f} |")
+
+print("\n| ranks | whole step (ms): rbsn/aniso | rbsn/aniso + fictitious-stress | bpm/rotational | "
+      "bpm over rbsn + fictitious |")
+print("|---|---|---|---|---|")
+for nr, a, b, c in loops:
+    print(f"| {nr} | {a:.2f} | {b:.2f} | {c:.2f} | {c / b:.2f} |")
