@@ -85,10 +85,9 @@ class AtomVecGrain : virtual public AtomVec {
   static int encoded_size(const Shape &);
 
   // spatial sort of the local grains along a Hilbert curve (see init()):
-  // called by the LDEM_GRAINS fix before the exchange of atoms between ranks,
+  // called by the internal fix LDEM_SORT (the last fix) before the exchange of atoms,
   // where LAMMPS' own sort would come after it; force = at a run's setup
   void sort_local(int force);
-  int sort_active() const { return sfc_freq > 0; }
 
  private:
   // sort order: LAMMPS' row-major bins, or the Hilbert curve (default)
