@@ -482,7 +482,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   fs_acc = fs_facet = nullptr;
   if (fict && update->whichflag == 1) {
     fs_acc = fict->begin_tally(&fs_facet);
-    fs_groupbit = fict->tally_groupbit();
+    fs_groupbit = fict->groupbit;
   }
   const int newton = force->newton_bond;
   if (fracture_on) {

@@ -661,17 +661,8 @@ void FixFictitiousStress::compute_symmetric()
       if (!(mask[a] & mask[b] & groupbit)) continue;
       const double *rec = bondstore[n];
       if (frac && rec[REC_STATE] != BOND_INTACT) continue;
-      const double w = rec[REC_KA], h = rec[REC_H];
-      double uA[3], uB[3], d0[3];
-      lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
-      if (la) {
-        for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
-        lsq::tally(acc[a] + SYM_S, w, uA, d0);
-      }
-      if (lb) {
-        for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
-        lsq::tally(acc[b] + SYM_S, w, uB, d0);
-      }
+      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], la ? acc[a] + SYM_S : nullptr,
+                      lb ? acc[b] + SYM_S : nullptr);
     }
     if (newton) {
       comm_stage = 4;

@@ -57,7 +57,6 @@ class FixFictitiousStress : public Fix {
   // the bonds of this fix's group; *facet: per-bond facet data for force average (the
   // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
   double **begin_tally(double ***facet);
-  int tally_groupbit() const { return groupbit; }
   double memory_usage() override;
 
   // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)
