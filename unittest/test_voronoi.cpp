@@ -1019,3 +1019,153 @@ TEST(Voronoi, WeightedCentroid)
   EXPECT_NEAR(cw[0], xw, 1e-11);
   EXPECT_GT(cw[0], 0.015 + 1e-4);    // heavier towards +x (larger s), as it should
 }
+
+/* ---------------------------------------------------------------------- */
+// periodic boxes (--periodic)
+
+namespace {
+
+Domain periodic_box(double lx, double ly, double lz, const char *dims)
+{
+  Domain d = Domain::box(lx, ly, lz);
+  for (const char *c = dims; *c; c++) d.periodic[*c - 'x'] = true;
+  return d;
+}
+
+const Tessellation &periodic600()
+{
+  static const Tessellation T = [] {
+    const Domain d = periodic_box(0.03, 0.012, 0.01, "xyz");
+    TessellateOptions o;
+    o.lloyd = 3;
+    return tessellate(d, random_seeds(d, 600, 11), o);
+  }();
+  return T;
+}
+
+}    // namespace
+
+TEST(Voronoi, PeriodicCellsTileThePeriod)
+{
+  const Tessellation &T = periodic600();
+  const Domain &d = T.domain;
+  double V = 0.0;
+  for (const auto &c : T.cells) {
+    const MassProperties mp = c.mass_properties();
+    V += mp.volume;
+    // every grain (its centroid) lies in the box; no face is a surface
+    for (int k = 0; k < 3; k++) {
+      EXPECT_GE(mp.centroid[k], -0.5 * d.L[k]);
+      EXPECT_LT(mp.centroid[k], 0.5 * d.L[k]);
+    }
+    for (const auto &f : c.faces) EXPECT_GT(f.tag, 0);
+  }
+  EXPECT_NEAR(V, d.exact_volume(), 1e-10 * d.exact_volume());
+  EXPECT_EQ(T.stats.dropped_unmatched, 0);
+
+  // facets match across the boundary up to one period: same area, opposite
+  // normal, centroids one lattice vector apart, on the bisector of the nuclei
+  // (minimum image), and the nucleus distance h is the minimum-image one
+  const double amean = mean_interior_area(T);
+  int across = 0, checked = 0;
+  for (int i = 0; i < (int) T.cells.size(); i++)
+    for (int f = 0; f < (int) T.cells[i].faces.size(); f++) {
+      const int j = T.cells[i].faces[f].tag - 1;
+      const int g = find_face(T.cells[j], i + 1);
+      ASSERT_GE(g, 0) << "face " << i + 1 << "|" << j + 1 << " missing on grain " << j + 1;
+      const FacetProperties a = T.cells[i].facet(f), b = T.cells[j].facet(g);
+      EXPECT_NEAR(a.area, b.area, 1e-12 * amean);
+      EXPECT_LT((a.area * a.normal + b.area * b.normal).norm(), 1e-12 * amean);
+      const Vec3 dc = b.centroid - a.centroid;
+      EXPECT_LT(d.minimum_image(dc).norm(), 1e-12 * std::sqrt(amean));
+      if (dc.norm() > 0.25 * d.L.minCoeff()) across++;
+      const Vec3 dn = d.minimum_image(T.seeds[j] - T.seeds[i]);
+      EXPECT_NEAR((a.centroid - T.seeds[i]).norm(), (a.centroid - T.seeds[i] - dn).norm(),
+                  1e-12 * std::sqrt(amean));
+      EXPECT_NEAR(a.normal.dot(dn), dn.norm(), 1e-9 * dn.norm());
+      checked++;
+    }
+  EXPECT_GT(across, 300);    // facets across the boundary are there, and matched
+  std::printf("[ periodic 600 ] %d facet sides, %d across the boundary\n", checked, across);
+}
+
+TEST(Voronoi, PeriodicCellsMatchBruteForce)
+{
+  // cell i = the enlarged box clipped by the bisectors of ALL seeds and all
+  // 26 images of every seed
+  const Tessellation &T = periodic600();
+  const Domain &d = T.domain;
+  const int n = T.seeds.size();
+  const double eps = 1e-12 * d.size();
+  for (int i = 0; i < n; i += 29) {
+    const Vec3 xi = T.seeds[i];
+    std::vector<std::pair<double, int>> ord;
+    std::vector<Vec3> pts;
+    std::vector<int> porig;
+    for (int s = 0; s < 27; s++) {
+      const Vec3 shift((s % 3 - 1) * d.L[0], (s / 3 % 3 - 1) * d.L[1], (s / 9 - 1) * d.L[2]);
+      for (int j = 0; j < n; j++) {
+        if (j == i && s == 13) continue;
+        ord.emplace_back((T.seeds[j] + shift - xi).squaredNorm(), (int) pts.size());
+        pts.push_back(T.seeds[j] + shift);
+        porig.push_back(j);
+      }
+    }
+    std::sort(ord.begin(), ord.end());
+    ConvexPolyhedron c = ConvexPolyhedron::box(xi - 1.0 * d.L, xi + 1.0 * d.L);
+    for (const auto &o : ord) {
+      const Vec3 xj = pts[o.second];
+      const Vec3 nrm = (xj - xi).normalized();
+      c.clip(nrm, nrm.dot(xi + xj) / 2.0, porig[o.second] + 1, eps);
+    }
+    c.remove_small_faces(T.stats.min_area);
+    const MassProperties a = c.mass_properties(), b = T.cells[i].mass_properties();
+    EXPECT_NEAR(a.volume, b.volume, 1e-12 * b.volume);
+    EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::cbrt(b.volume));
+    std::set<std::int64_t> ta, tb;
+    for (const auto &f : c.faces) ta.insert(f.tag);
+    for (const auto &f : T.cells[i].faces) tb.insert(f.tag);
+    EXPECT_EQ(ta, tb) << "grain " << i + 1;
+  }
+}
+
+TEST(Voronoi, PeriodicAlongSomeDirections)
+{
+  // periodic in y and z only: surface faces on the x faces of the box alone
+  const Domain d = periodic_box(0.02, 0.01, 0.01, "yz");
+  TessellateOptions o;
+  o.lloyd = 2;
+  const Tessellation T = tessellate(d, random_seeds(d, 300, 4), o);
+  double V = 0.0, Ax = 0.0;
+  for (const auto &c : T.cells) {
+    V += c.mass_properties().volume;
+    for (int f = 0; f < (int) c.faces.size(); f++) {
+      const std::int64_t t = c.faces[f].tag;
+      EXPECT_TRUE(t > 0 || t == -1 || t == -2) << t;
+      if (t < 0) Ax += c.facet(f).area;
+    }
+  }
+  EXPECT_NEAR(V, d.exact_volume(), 1e-10 * d.exact_volume());
+  EXPECT_NEAR(Ax, 2 * d.L[1] * d.L[2], 1e-10 * Ax);
+}
+
+TEST(Voronoi, PeriodicLatticeAndTooSmall)
+{
+  // a 4 x 3 x 3 periodic lattice: cubes with 6 neighbours each, 3 bonds per grain
+  const double L = 0.01;
+  TessellateOptions o;
+  o.lloyd = 0;
+  const Domain d = periodic_box(4 * L, 3 * L, 3 * L, "xyz");
+  const Tessellation T = tessellate(d, lattice_seeds(d, 4, 3, 3), o);
+  for (const auto &c : T.cells) {
+    EXPECT_EQ(c.faces.size(), 6u);
+    EXPECT_NEAR(c.mass_properties().volume, L * L * L, 1e-12 * L * L * L);
+  }
+  EXPECT_EQ(make_bonds(T).size(), 3u * 36u);
+  const std::vector<Grain> gr = make_grains(T, GrainOptions());
+  for (const Grain &g : gr)
+    for (double h : g.h) EXPECT_NEAR(h, L, 1e-12 * L);
+  // two grains across a period: each meets its neighbour twice, refused
+  const Domain d2 = periodic_box(2 * L, 3 * L, 3 * L, "x");
+  EXPECT_THROW(tessellate(d2, lattice_seeds(d2, 2, 3, 3), o), std::runtime_error);
+}

@@ -308,7 +308,8 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
     error->one(FLERR,
                "Bond style rbsn/aniso: grain {} bonded to grain {}, which is not available "
                "on this rank; increase the ghost cutoff with comm_modify cutoff to at least "
-               "the longest bond (centre to centre; estimated {:.4g})",
+               "the longest bond (centre to centre; estimated {:.4g}); a data file made "
+               "with ldem-voronoi --periodic needs boundary p along its periodic directions",
                tag[i], jtag, r0_max_estimate);
   j = domain->closest_image(i, j);
   int f = -1;
@@ -336,6 +337,20 @@ void BondRBSNAniso::record_from_face(int i, int m, double *rec)
   const Vec3 nb = nucleus_from_faces(shape.poly, shape.h);
   double nuc[3];
   rbsn::matvec(Ri, nb.data(), nuc);
+  // the partner's own nucleus (its offset from its centre, from store_records' comm) lies
+  // h from this one; a box length away, the data file is periodic and the boundary not
+  double dn = 0.0;
+  for (int k = 0; k < 3; k++) {
+    const double d = x[j][k] + commbuf[j][k] - x[i][k] - nuc[k];
+    dn += d * d;
+  }
+  if (sqrt(dn) > 2.0 * shape.h[f])
+    error->one(FLERR,
+               "Bond style rbsn/aniso: the nuclei of bonded grains {} and {} are {:.4g} apart, "
+               "but their shared face says {:.4g}: the two grains are a box length apart. A "
+               "data file made with ldem-voronoi --periodic needs boundary p along its "
+               "periodic directions (see the file's header)",
+               tag[i], jtag, sqrt(dn), shape.h[f]);
   for (int k = 0; k < 3; k++) nuc[k] += x[i][k];
 
   // canonical orientation: A = smaller ID, n from A to B
@@ -393,6 +408,20 @@ void BondRBSNAniso::store_records()
     MPI_Allreduce(&missing, &any, 1, MPI_INT, MPI_MAX, world);
     if (any) data->share_records();
   }
+  // each grain's nucleus relative to its centre (lab frame), for record_from_face's check
+  const int nall = nlocal + atom->nghost;
+  memory->destroy(commbuf);
+  memory->create(commbuf, MAX(atom->nmax, 1), REC_SIZE + 1, "bond:commbuf");
+  if (!from_file) {
+    auto avec = dynamic_cast<AtomVecGrain *>(atom->style_match("grain"));
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k <= REC_SIZE; k++) commbuf[i][k] = 0.0;
+    for (int i = 0; i < nlocal; i++) {
+      const Vec3 nb = nucleus_from_faces(avec->shape[i].poly, avec->shape[i].h);
+      rbsn::matvec(rotmat[i], nb.data(), commbuf[i]);
+    }
+    comm->forward_comm(this);
+  }
   for (int i = 0; i < nlocal; i++)
     for (int m = 0; m < atom->num_bond[i]; m++) {
       if (atom->bond_type[i][m] <= 0) continue;
@@ -409,9 +438,6 @@ void BondRBSNAniso::store_records()
   if (from_file) data->clear_records();
 
   // A's record replaces B's, one bond slot per round
-  const int nall = nlocal + atom->nghost;
-  memory->destroy(commbuf);
-  memory->create(commbuf, MAX(atom->nmax, 1), REC_SIZE + 1, "bond:commbuf");
   for (int m = 0; m < atom->bond_per_atom; m++) {
     for (int i = 0; i < nlocal; i++) {
       commbuf[i][0] = 0.0;
@@ -428,9 +454,10 @@ void BondRBSNAniso::store_records()
       const int b = atom->map(btag);
       if (b < 0 || b >= nlocal) continue;
       for (int mb = 0; mb < atom->num_bond[b]; mb++)
-        if (atom->bond_atom[b][mb] == tag[j])
+        if (atom->bond_atom[b][mb] == tag[j]) {
           for (int k = 0; k < REC_SIZE; k++)
             fix_bond_history->update_atom_value(b, mb, k, commbuf[j][1 + k]);
+        }
     }
   }
   memory->destroy(commbuf);

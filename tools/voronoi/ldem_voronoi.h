@@ -32,6 +32,15 @@ struct Domain {
   double D = 1.0, H = 1.0;   // cylinder diameter and height
   int sides = 64;
   bool inscribed = false;
+  // box only: periodic along x, y, z (--periodic).  The cells are those of the
+  // seeds and all their periodic images; a facet across the boundary carries
+  // the original neighbour's ID, and the box has no surface faces there.
+  bool periodic[3] = {false, false, false};
+  bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
+  // the image of x nearest the box along the periodic directions: x wrapped into [-L/2, L/2)
+  Vec3 wrap(const Vec3 &x) const;
+  // d reduced to its minimum image along the periodic directions
+  Vec3 minimum_image(const Vec3 &d) const;
 
   static Domain box(double lx, double ly, double lz);
   static Domain cylinder(double d, double h, int sides = 64, bool inscribed = false);

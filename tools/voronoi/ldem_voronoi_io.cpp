@@ -58,7 +58,7 @@ std::vector<Grain> LDEM::Voronoi::make_grains(const Tessellation &tess, const Gr
     for (int f = 0; f < (int) c.faces.size(); f++) {
       const std::int64_t j = c.faces[f].tag;
       if (j > 0)
-        gr.h[f] = (tess.seeds[j - 1] - xi).norm();
+        gr.h[f] = tess.domain.minimum_image(tess.seeds[j - 1] - xi).norm();
       else {
         const FacetProperties fp = c.facet(f);
         gr.h[f] = 2.0 * fp.normal.dot(fp.centroid - xi);
@@ -265,6 +265,11 @@ bool LDEM::Voronoi::write_data(const std::string &file, const std::string &cmdli
     w.str(title).nl();
     w.str("# read with:").nl();
     w.str("#   atom_style grain").nl();
+    if (tess.domain.any_periodic()) {
+      std::string bnd = "#   boundary";
+      for (int k = 0; k < 3; k++) bnd += tess.domain.periodic[k] ? " p" : " s";
+      w.str(bnd + "    (this specimen is periodic)").nl();
+    }
     w.str("#   read_data FILE fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix "
           "LDEM_GRAINS faces Faces")
         .nl();
@@ -279,7 +284,8 @@ bool LDEM::Voronoi::write_data(const std::string &file, const std::string &cmdli
     const Vec3 lo = tess.domain.bbox_lo(), hi = tess.domain.bbox_hi();
     const char *names[3] = {" xlo xhi", " ylo yhi", " zlo zhi"};
     for (int k = 0; k < 3; k++) {
-      const double ext = hi[k] - lo[k];
+      // periodic directions: exactly one period (LAMMPS' box is the period)
+      const double ext = tess.domain.periodic[k] ? 0.0 : hi[k] - lo[k];
       w.num(lo[k] - 0.05 * ext).sp().num(hi[k] + 0.05 * ext).str(names[k]).nl();
     }
     w.nl();

@@ -379,23 +379,64 @@ Neighbours delaunay_neighbours(const std::vector<Vec3> &seeds)
 /* ---------------------------------------------------------------------- */
 // all cells of one tessellation; visit(i, cell) is called for each
 
-void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
-                 const std::function<void(int, const FastCell &)> &visit, TessellationStats *stats)
+/* The seeds and their periodic images within `margin` of the box along the
+   periodic directions (all of them for margin >= L): the first n are the
+   seeds; orig[k] is the seed that point k is an image of. */
+void periodic_images(const Domain &dom, const std::vector<Vec3> &seeds, const Vec3 &margin,
+                     std::vector<Vec3> &pts, std::vector<int> &orig)
 {
   const int n = seeds.size();
+  pts = seeds;
+  orig.resize(n);
+  for (int i = 0; i < n; i++) orig[i] = i;
+  const Vec3 h = 0.5 * dom.L;
+  int lim[3];
+  for (int d = 0; d < 3; d++) lim[d] = dom.periodic[d] ? 1 : 0;
+  for (int sx = -lim[0]; sx <= lim[0]; sx++)
+    for (int sy = -lim[1]; sy <= lim[1]; sy++)
+      for (int sz = -lim[2]; sz <= lim[2]; sz++) {
+        if (!sx && !sy && !sz) continue;
+        const Vec3 shift(sx * dom.L[0], sy * dom.L[1], sz * dom.L[2]);
+        for (int i = 0; i < n; i++) {
+          const Vec3 p = seeds[i] + shift;
+          bool keep = true;
+          for (int d = 0; d < 3 && keep; d++)
+            if (dom.periodic[d]) keep = p[d] >= -h[d] - margin[d] && p[d] <= h[d] + margin[d];
+          if (keep) {
+            pts.push_back(p);
+            orig.push_back(i);
+          }
+        }
+      }
+}
+
+/* One pass of build_cells with the periodic images within `margin`; returns
+   false when a cell may miss a neighbour beyond the margin (the empty sphere of
+   one of its vertices reaches beyond the region the images cover). */
+bool build_cells_once(const Domain &dom, const std::vector<Vec3> &seeds_in, const Vec3 &margin,
+                      int threads, const std::function<void(int, const FastCell &)> &visit,
+                      TessellationStats *stats)
+{
+  const int n = seeds_in.size();
+  const bool per = dom.kind == Domain::BOX && dom.any_periodic();
+  std::vector<Vec3> ext;
+  std::vector<int> orig;
+  if (per) periodic_images(dom, seeds_in, margin, ext, orig);
+  const std::vector<Vec3> &seeds = per ? ext : seeds_in;
   auto t0 = Clock::now();
   const Neighbours nb = delaunay_neighbours(seeds);
   if (stats) stats->t_delaunay += seconds_since(t0);
   t0 = Clock::now();
 
   const double eps = 1e-12 * dom.size();
-  // start polyhedron: the box itself, or for the cylinder a box around the
-  // prism whose side planes are applied after the bisectors (only those that
-  // can reach the cell); tags -1..-4 of that box never survive.
+  // start polyhedron: the box itself (enlarged by the margin along periodic
+  // directions), or for the cylinder a box around the prism whose side planes
+  // are applied after the bisectors (only those that can reach the cell);
+  // tags -1..-4 of that box never survive.
   ConvexPolyhedron start;
   std::vector<Domain::Plane> sides;
   if (dom.kind == Domain::BOX)
-    start = dom.polyhedron();
+    start = ConvexPolyhedron::box(-0.5 * dom.L - margin, 0.5 * dom.L + margin);
   else {
     const double b = 1.01 * dom.circumradius();
     start = ConvexPolyhedron::box(Vec3(-b, -b, -0.5 * dom.H), Vec3(b, b, 0.5 * dom.H));
@@ -406,6 +447,7 @@ void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
   const int nt = nthreads(threads);
   std::vector<FastCell> cell(nt);
   std::vector<std::vector<std::pair<double, int>>> order(nt);
+  std::atomic<int> inexact(0);
   parallel_for(n, nt, [&](int b, int e, int tid) {
     FastCell &c = cell[tid];
     auto &ord = order[tid];
@@ -425,7 +467,7 @@ void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
         const Vec3 &xj = seeds[o.second];
         const Vec3 nrm = (xj - xi) / r;
         const double d = nrm.dot(xi + xj) / 2.0;
-        if (c.clip(nrm, d, o.second + 1, eps)) {
+        if (c.clip(nrm, d, (per ? orig[o.second] : o.second) + 1, eps)) {
           if (c.v.empty()) break;
           rmax = c.max_dist(xi);
         }
@@ -438,10 +480,45 @@ void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
       if (c.v.empty())
         throw std::runtime_error("ldem-voronoi: empty cell for seed " + std::to_string(i + 1) +
                                  " (seed outside the domain?)");
+      if (per && !inexact.load(std::memory_order_relaxed))
+        for (int k : c.idx) {
+          const Vec3 &v = c.v[k];
+          const double r = (v - xi).norm();
+          for (int d = 0; d < 3; d++)
+            if (dom.periodic[d] &&
+                (v[d] - r < -0.5 * dom.L[d] - margin[d] || v[d] + r > 0.5 * dom.L[d] + margin[d]))
+              inexact = 1;
+        }
       visit(i, c);
     }
   });
   if (stats) stats->t_cells += seconds_since(t0);
+  return !inexact;
+}
+
+/* All cells.  A periodic box: the cells of the seeds among the seeds and their
+   images within a margin of the box (3 mean spacings, doubled up to one period
+   until every cell is exact). */
+void build_cells(const Domain &dom, const std::vector<Vec3> &seeds, int threads,
+                 const std::function<void(int, const FastCell &)> &visit, TessellationStats *stats)
+{
+  Vec3 margin = Vec3::Zero();
+  if (dom.kind == Domain::BOX && dom.any_periodic()) {
+    const double spacing = std::cbrt(dom.polyhedron_volume() / seeds.size());
+    for (int d = 0; d < 3; d++)
+      if (dom.periodic[d]) margin[d] = std::min(dom.L[d], 3.0 * spacing);
+  }
+  while (!build_cells_once(dom, seeds, margin, threads, visit, stats)) {
+    bool grown = false;
+    for (int d = 0; d < 3; d++)
+      if (dom.periodic[d] && margin[d] < dom.L[d]) {
+        margin[d] = std::min(dom.L[d], 2.0 * margin[d]);
+        grown = true;
+      }
+    if (!grown)
+      throw std::runtime_error("ldem-voronoi: the periodic box is too small for its grains (a "
+                               "cell reaches beyond one period of its seed); use more grains");
+  }
 }
 
 }    // namespace
@@ -465,6 +542,25 @@ Domain Domain::cylinder(double dd, double h, int sides, bool inscribed)
   d.sides = sides;
   d.inscribed = inscribed;
   return d;
+}
+
+Vec3 Domain::wrap(const Vec3 &x) const
+{
+  Vec3 y = x;
+  for (int d = 0; d < 3; d++)
+    if (periodic[d]) {
+      y[d] -= L[d] * std::floor((x[d] + 0.5 * L[d]) / L[d]);
+      if (y[d] >= 0.5 * L[d]) y[d] -= L[d];    // round-off of the floor
+    }
+  return y;
+}
+
+Vec3 Domain::minimum_image(const Vec3 &dx) const
+{
+  Vec3 y = dx;
+  for (int d = 0; d < 3; d++)
+    if (periodic[d]) y[d] -= L[d] * std::round(dx[d] / L[d]);
+  return y;
 }
 
 double Domain::circumradius() const
@@ -831,6 +927,8 @@ Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seed
   for (int it = 0; it < opt.lloyd; it++) {
     cell_centroids(dom, seeds, opt.threads, cen, vol, &T.stats, &opt.grading);
     seeds = cen;
+    if (dom.any_periodic())
+      for (Vec3 &x : seeds) x = dom.wrap(x);
     T.stats.lloyd_iterations++;
   }
   T.stats.t_lloyd = seconds_since(t0);
@@ -868,12 +966,31 @@ Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seed
     }
   });
 
+  // periodic box: a cell whose centroid (the grain's position) lies outside the
+  // box moves, with its nucleus, by one period, so that every grain sits in the box
+  if (dom.any_periodic())
+    parallel_for(n, nt, [&](int b, int e, int) {
+      for (int i = b; i < e; i++) {
+        ConvexPolyhedron &c = T.cells[i];
+        const Vec3 x = c.mass_properties().centroid;
+        const Vec3 shift = dom.wrap(x) - x;
+        if (shift.squaredNorm() == 0.0) continue;
+        for (Vec3 &v : c.verts) v += shift;
+        T.seeds[i] += shift;
+      }
+    });
+
   // facet consistency: face (i, tag j) <=> face (j, tag i)
   std::vector<std::vector<std::int64_t>> tags(n);
   for (int i = 0; i < n; i++) {
     for (const auto &f : T.cells[i].faces)
       if (f.tag > 0) tags[i].push_back(f.tag);
     std::sort(tags[i].begin(), tags[i].end());
+    // a periodic box under three grains across: a grain meets another twice
+    if (std::adjacent_find(tags[i].begin(), tags[i].end()) != tags[i].end())
+      throw std::runtime_error("ldem-voronoi: grain " + std::to_string(i + 1) +
+                               " shares two facets with one neighbour (the periodic box is "
+                               "too small across: fewer than about 3 grains per period)");
   }
   std::vector<int> ndrop(nt, 0);
   parallel_for(n, nt, [&](int b, int e, int tid) {

@@ -22,7 +22,8 @@ using namespace LDEM::Voronoi;
 namespace {
 
 const char *USAGE =
-    "usage: ldem-voronoi (--box LX LY LZ | --cylinder D H [--sides M] [--prism equal-area|inscribed])\n"
+    "usage: ldem-voronoi (--box LX LY LZ [--periodic x|y|z|xy|...|xyz] |\n"
+    "                     --cylinder D H [--sides M] [--prism equal-area|inscribed])\n"
     "                    (--grains N | --grain-size L | --lattice NX NY NZ | --seeds FILE)\n"
     "                    [--grade X Y Z R0 RATIO [GROWTH]]\n"
     "                    [--seed S] [--lloyd K] [--density RHO]\n"
@@ -144,6 +145,7 @@ static int run(int argc, char **argv)
   Grading grade;
 
   std::string cmdline = "ldem-voronoi";
+  bool periodic[3] = {false, false, false};
   for (int i = 1; i < argc; i++) cmdline += std::string(" ") + argv[i];
 
   for (int i = 1; i < argc; i++) {
@@ -197,6 +199,16 @@ static int run(int argc, char **argv)
       if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
       grain_size = positive(a, to_double(a, argv[++i]));
       have_n = true;
+    } else if (a == "--periodic") {
+      need(1);
+      const std::string dims = argv[++i];
+      if (dims.empty() || dims.size() > 3 || dims.find_first_not_of("xyz") != std::string::npos)
+        fail("--periodic takes the periodic directions as letters x, y, z (e.g. yz or xyz), "
+             "not '" + dims + "'");
+      for (char c : dims) {
+        if (periodic[c - 'x']) fail("--periodic names " + std::string(1, c) + " twice");
+        periodic[c - 'x'] = true;
+      }
     } else if (a == "--lattice") {
       need(3);
       if (have_n) fail("give one of --grains / --grain-size / --lattice / --seeds");
@@ -300,6 +312,10 @@ static int run(int argc, char **argv)
     dom.inscribed = inscribed;
   }
   if (lat[0] > 0 && dom.kind != Domain::BOX) fail("--lattice needs --box");
+  if (periodic[0] || periodic[1] || periodic[2]) {
+    if (dom.kind != Domain::BOX) fail("--periodic needs --box (a cylinder has no period)");
+    for (int d = 0; d < 3; d++) dom.periodic[d] = periodic[d];
+  }
   if (have_grade) {
     if (lat[0] > 0) fail("--grade needs --grains or --grain-size (not --lattice)");
     try {

@@ -21,6 +21,12 @@ BAD = [
     (["--box", "1", "1", "1", "--grains", "50", "--vtk", "g.data"], "name the same file"),
     (["--box", "1", "1", "1", "--grains", "50", "--vtk", "/nonexistent/dir/g.vtu"],
      "cannot write /nonexistent/dir/g.vtu"),
+    (["--box", "1", "1", "1", "--grains", "50", "--periodic", "xw"],
+     "--periodic takes the periodic directions as letters x, y, z"),
+    (["--box", "1", "1", "1", "--grains", "50", "--periodic", "xx"], "--periodic names x twice"),
+    (["--cylinder", "1", "1", "--grains", "50", "--periodic", "z"], "--periodic needs --box"),
+    (["--box", "0.02", "0.03", "0.03", "--lattice", "2", "3", "3", "--lloyd", "0", "--periodic",
+      "x"], "shares two facets with one neighbour"),
 ]
 
 
