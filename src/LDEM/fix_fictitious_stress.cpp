@@ -15,10 +15,12 @@
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
+#include "platform.h"
 #include "update.h"
 
 #include "atom_vec_grain.h"
 #include "ldem_estimator.h"
+#include "ldem_lanczos.h"
 #include "ldem_lsq.h"
 #include "ldem_rbsn.h"
 #include "ldem_record.h"
@@ -58,7 +60,8 @@ static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
-    condmax(1e8), condbroken(25.0),
+    condmax(1e8), condbroken(25.0), check_mode(-1), check_iter(60), check_done(0),
+    check_ratio(0.0), check_dtc(0.0),
     nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), fused_ready(0), fused_facets(0), avec(nullptr), bond(nullptr)
@@ -125,9 +128,34 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       condbroken = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(condbroken > 1.0)) error->all(FLERR, "Fix fictitious-stress cond/broken must be > 1");
       iarg += 2;
+    } else if (strcmp(arg[iarg], "check") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress check", error);
+      if (strcmp(arg[iarg + 1], "error") == 0)
+        check_mode = CHECK_ERROR;
+      else if (strcmp(arg[iarg + 1], "warn") == 0)
+        check_mode = CHECK_WARN;
+      else if (strcmp(arg[iarg + 1], "no") == 0)
+        check_mode = CHECK_NO;
+      else
+        error->all(FLERR, "Fix fictitious-stress check must be 'error', 'warn' or 'no', not {}",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "check/iterations") == 0) {
+      if (iarg + 2 > narg)
+        utils::missing_cmd_args(FLERR, "fix fictitious-stress check/iterations", error);
+      check_iter = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (check_iter < 4 || check_iter > 10000)
+        error->all(FLERR, "Fix fictitious-stress check/iterations must be between 4 and 10000");
+      iarg += 2;
     } else
       error->all(FLERR, "Unknown fix fictitious-stress keyword {}", arg[iarg]);
   }
+  // the stiffness check is on by default for the symmetric form, whose stability it decides
+  if (check_mode < 0) check_mode = fmode == FORCE_SYMMETRIC ? CHECK_ERROR : CHECK_NO;
+  if (check_mode != CHECK_NO && fmode != FORCE_SYMMETRIC)
+    error->all(FLERR, "Fix fictitious-stress check needs force symmetric: the stiffness of "
+               "the other force forms is not symmetric, and its eigenvalues do not decide "
+               "stability");
 
   // the scalar is the fictitious strain energy (fix_modify energy yes adds it to pe); the
   // vector: grains without an estimate, grains with the least-squares estimate
@@ -135,7 +163,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   extscalar = 1;
   energy_global_flag = 1;
   vector_flag = 1;
-  size_vector = 2;
+  size_vector = 4;
   extvector = 0;
   global_freq = 1;
   virial_global_flag = virial_peratom_flag = 1;
@@ -295,6 +323,189 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
     setup_weights();
   }
   pre_reverse(eflag, vflag);
+}
+
+/* ----------------------------------------------------------------------
+   stiffness check, once, at the setup of the first run (the forces of the
+   present state are final here): extreme eigenvalues of the mass-weighted
+   total stiffness M^-1/2 K M^-1/2 of the specimen (lattice + this fix, every
+   grain free, 6 degrees of freedom each) by the Lanczos iteration, with K v
+   from finite differences of the forces (check_forces).  The lowest Ritz
+   value bounds the lowest eigenvalue from above (interlacing), so a negative
+   one proves the stiffness indefinite; the highest gives the critical step
+   of explicit integration, 2 / omega_max.
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::setup(int /*vflag*/)
+{
+  if (check_mode == CHECK_NO || check_done) return;
+  check_done = 1;
+  stiffness_check();
+}
+
+// forces and torques (6 per local grain) of the bonds and this fix at the present
+// positions and orientations, as Verlet makes them
+void FixFictitiousStress::check_forces(double *out)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  comm->forward_comm();    // x and quat of the ghosts
+  double **f = atom->f, **t = atom->torque;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < 3; k++) f[i][k] = t[i][k] = 0.0;
+  force->bond->compute(0, 0);
+  pre_reverse(0, 0);
+  if (force->newton) comm->reverse_comm();
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 3; k++) {
+      out[6 * i + k] = f[i][k];
+      out[6 * i + 3 + k] = t[i][k];
+    }
+}
+
+void FixFictitiousStress::stiffness_check()
+{
+  if (bond->fracture_on) {
+    if (comm->me == 0)
+      utils::logmesg(lmp, "Fix fictitious-stress {}: stiffness check skipped (breakable bonds: "
+                     "the trial displacements could break them)\n", id);
+    return;
+  }
+  const double t0 = platform::walltime();
+  const int nlocal = atom->nlocal;
+  const int n6 = 6 * nlocal;
+  double **x = atom->x, **quat = atom->quat;
+  double **f = atom->f, **tq = atom->torque;
+  // the present state, restored at the end
+  std::vector<double> x0(3 * nlocal), q0(4 * nlocal), fsave(n6);
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < 3; k++) {
+      x0[3 * i + k] = x[i][k];
+      fsave[6 * i + k] = f[i][k];
+      fsave[6 * i + 3 + k] = tq[i][k];
+    }
+    for (int k = 0; k < 4; k++) q0[4 * i + k] = quat[i][k];
+  }
+  // M^-1/2: 1/sqrt(m) for translations, R diag(1/sqrt(I)) R^T for rotations (lab frame)
+  std::vector<double> sm(nlocal), Rm(9 * nlocal);
+  double vloc = 0.0, ntot = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    sm[i] = 1.0 / sqrt(atom->rmass[i]);
+    rbsn::quat_to_mat(quat[i], &Rm[9 * i]);
+    vloc += avec->volume[i];
+  }
+  double vsum = 0.0, nloc = nlocal;
+  MPI_Allreduce(&vloc, &vsum, 1, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&nloc, &ntot, 1, MPI_DOUBLE, MPI_SUM, world);
+  const double dmean = cbrt(vsum / ntot);
+  auto rot_scale = [&](int i, const double *in, double *outv) {
+    const double *R = &Rm[9 * i];
+    double b[3];
+    for (int k = 0; k < 3; k++)
+      b[k] = (R[k] * in[0] + R[3 + k] * in[1] + R[6 + k] * in[2]) / sqrt(avec->inertia[i][k]);
+    rbsn::matvec(R, b, outv);
+  };
+  auto dot = [&](const std::vector<double> &a, const std::vector<double> &b) {
+    double l = 0.0, g = 0.0;
+    for (int k = 0; k < n6; k++) l += a[k] * b[k];
+    MPI_Allreduce(&l, &g, 1, MPI_DOUBLE, MPI_SUM, world);
+    return g;
+  };
+  std::vector<double> F0(n6), F1(n6), u(n6);
+  check_forces(F0.data());
+  // A w = M^-1/2 K M^-1/2 w, K u = -(F(x + s u) - F(x)) / s, s: 1e-7 of a grain size
+  auto apply = [&](const std::vector<double> &w, std::vector<double> &out) {
+    double umax[2] = {0.0, 0.0}, ug[2];
+    for (int i = 0; i < nlocal; i++) {
+      for (int k = 0; k < 3; k++) u[6 * i + k] = sm[i] * w[6 * i + k];
+      rot_scale(i, &w[6 * i + 3], &u[6 * i + 3]);
+      for (int k = 0; k < 3; k++) {
+        umax[0] = MAX(umax[0], fabs(u[6 * i + k]));
+        umax[1] = MAX(umax[1], fabs(u[6 * i + 3 + k]) * dmean);
+      }
+    }
+    MPI_Allreduce(umax, ug, 2, MPI_DOUBLE, MPI_MAX, world);
+    const double s = 1e-7 * dmean / MAX(MAX(ug[0], ug[1]), 1e-300);
+    for (int i = 0; i < nlocal; i++) {
+      for (int k = 0; k < 3; k++) x[i][k] = x0[3 * i + k] + s * u[6 * i + k];
+      // q = (1, s theta / 2) * q0, normalized
+      const double *q = &q0[4 * i];
+      const double a[3] = {0.5 * s * u[6 * i + 3], 0.5 * s * u[6 * i + 4], 0.5 * s * u[6 * i + 5]};
+      double qn[4] = {q[0] - a[0] * q[1] - a[1] * q[2] - a[2] * q[3],
+                      q[1] + a[0] * q[0] + a[1] * q[3] - a[2] * q[2],
+                      q[2] + a[1] * q[0] + a[2] * q[1] - a[0] * q[3],
+                      q[3] + a[2] * q[0] + a[0] * q[2] - a[1] * q[1]};
+      const double qq = sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3]);
+      for (int k = 0; k < 4; k++) quat[i][k] = qn[k] / qq;
+    }
+    check_forces(F1.data());
+    for (int i = 0; i < nlocal; i++) {
+      for (int k = 0; k < 3; k++) out[6 * i + k] = -sm[i] * (F1[6 * i + k] - F0[6 * i + k]) / s;
+      double dt[3];
+      for (int k = 0; k < 3; k++) dt[k] = -(F1[6 * i + 3 + k] - F0[6 * i + 3 + k]) / s;
+      rot_scale(i, dt, &out[6 * i + 3]);
+    }
+  };
+
+  // Lanczos (no re-orthogonalization: the extreme Ritz values are reliable)
+  std::vector<double> w(n6), wprev(n6, 0.0), z(n6), alpha, beta;
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 6; k++) w[6 * i + k] = LDEM::lanczos::start_component(atom->tag[i], k);
+  double nw = sqrt(dot(w, w));
+  for (auto &v : w) v /= nw;
+  double bprev = 0.0, lmin = 0.0, lmax = 0.0;
+  int iters = 0;
+  for (int j = 0; j < check_iter; j++) {
+    apply(w, z);
+    const double a = dot(w, z);
+    for (int k = 0; k < n6; k++) z[k] -= a * w[k] + bprev * wprev[k];
+    const double b = sqrt(dot(z, z));
+    alpha.push_back(a);
+    iters = j + 1;
+    if (!(b > 1e-14 * fabs(a)) || j + 1 == check_iter) break;
+    beta.push_back(b);
+    wprev.swap(w);
+    for (int k = 0; k < n6; k++) w[k] = z[k] / b;
+    bprev = b;
+  }
+  lmin = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, 0);
+  lmax = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, iters - 1);
+
+  // the present state back: positions, orientations, the fix's per-grain data, forces
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < 3; k++) x[i][k] = x0[3 * i + k];
+    for (int k = 0; k < 4; k++) quat[i][k] = q0[4 * i + k];
+  }
+  check_forces(F1.data());
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 3; k++) {
+      f[i][k] = fsave[6 * i + k];
+      tq[i][k] = fsave[6 * i + 3 + k];
+    }
+  for (int i = nlocal; i < nlocal + atom->nghost; i++)
+    for (int k = 0; k < 3; k++) f[i][k] = tq[i][k] = 0.0;
+
+  check_ratio = lmax > 0.0 ? lmin / lmax : 0.0;
+  check_dtc = lmax > 0.0 ? 2.0 / sqrt(lmax) : 0.0;
+  if (comm->me == 0)
+    utils::logmesg(lmp, "Fix fictitious-stress {}: stiffness check ({} Lanczos iterations, "
+                   "{:.3g} s): eigenvalues of M^-1 K from {:.4g} to {:.4g} 1/s^2 (lowest / "
+                   "highest {:.3g}); critical time step 2/omega_max = {:.4g}\n",
+                   id, iters, platform::walltime() - t0, lmin, lmax, check_ratio, check_dtc);
+  // a negative Ritz value proves a negative eigenvalue; finite differences of the forces
+  // are good to about 1e-7 of the largest
+  if (check_ratio < -1e-5) {
+    const auto msg = fmt::format(
+        "Fix fictitious-stress: the total stiffness (lattice + fictitious) of this specimen "
+        "is indefinite: its lowest eigenvalue is at most {:.3g} of the highest, so an "
+        "undamped run grows by e every {:.3g} s at any time step. E_R = {:.4g} with E1 {:.4g} "
+        "E2 {:.4g} G12 {:.4g} nu12 {:.4g} nu23 {:.4g}: lower E_R (E_R <= {:.4g}, the "
+        "smallest eigenvalue of C, keeps the stiffness positive definite for sure)",
+        check_ratio, 1.0 / sqrt(-lmin), E_R, ti.E1, ti.E2, ti.G12, ti.nu12, ti.nu23,
+        ti_min_eigenvalue(C));
+    if (check_mode == CHECK_ERROR) error->all(FLERR, msg);
+    if (comm->me == 0) error->warning(FLERR, msg);
+  }
 }
 
 void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
@@ -1044,6 +1255,8 @@ double FixFictitiousStress::compute_scalar()
 
 double FixFictitiousStress::compute_vector(int k)
 {
+  if (k == 2) return check_ratio;
+  if (k == 3) return check_dtc;
   // this rank's counts of the last step, summed only when asked for
   bigint mine = k == 0 ? nskipped : nlsq, all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);

@@ -44,6 +44,7 @@ class FixFictitiousStress : public Fix {
   int setmask() override;
   void init() override;
   void setup_pre_reverse(int, int) override;
+  void setup(int) override;
   void pre_reverse(int, int) override;
   double compute_scalar() override;
   double compute_vector(int) override;
@@ -61,6 +62,7 @@ class FixFictitiousStress : public Fix {
 
   // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)
   double stiffening() const;
+  enum { CHECK_NO = 0, CHECK_WARN = 1, CHECK_ERROR = 2 };
   // Love-Weber sums of the fictitious forces (see BondRBSNAniso::grain_stress_tally)
   void grain_stress_tally(double **S);
 
@@ -71,6 +73,11 @@ class FixFictitiousStress : public Fix {
   int fmode;          // FORCE_SYMMETRIC, FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds
+  int check_mode;     // stiffness check at the first run: CHECK_NO, CHECK_WARN, CHECK_ERROR
+  int check_iter;     // its Lanczos iterations
+  int check_done;
+  double check_ratio; // its lowest over highest eigenvalue of M^-1 K (0: not run)
+  double check_dtc;   // its critical time step 2 / omega_max (0: not run)
   int nmax;
   double **acc;       // per grain: S (9) and M (9) sums of the estimator, broken bonds (1)
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
@@ -96,6 +103,8 @@ class FixFictitiousStress : public Fix {
   class BondRBSNAniso *bond;
 
   void grow();
+  void stiffness_check();
+  void check_forces(double *out);
   void compute_strain_and_stress();
   void setup_weights();
   void compute_symmetric();

@@ -237,6 +237,9 @@ def test_bad_constants(box, tmp_path, consts, message):
     ("cond 0.5", r"cond must be > 1"),
     ("axis 0 0 0", r"axis must be a non-zero vector"),
     ("wobble 1", r"Unknown fix fictitious-stress keyword wobble"),
+    ("force symmetric check maybe", r"check must be 'error', 'warn' or 'no', not maybe"),
+    ("force symmetric check/iterations 2", r"check/iterations must be between 4 and 10000"),
+    ("check error", r"check needs force symmetric"),
 ])
 def test_bad_keywords(box, tmp_path, extra, message):
     import re

@@ -18,7 +18,8 @@ MATERIALS = {
 }
 
 
-def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20, damp=0.0):
+def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20, damp=0.0,
+               extra=""):
     """Random velocities (about 0.05 m/s) and spins, no damping (or Cundall's local damping
     damp); returns the result and rows (step, kinetic + rotational, ebond, fictitious,
     total)."""
@@ -26,7 +27,7 @@ def energy_run(work, data, mat, E_R, form, steps, factor, nprocs=1, every=20, da
     script = HEAD + READ_DATA.format(file=str(data)) + f"""
 bond_style rbsn/aniso
 bond_coeff * {E_R}
-fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force {form}
+fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force {form} {extra}
 compute dt all grain/timestep
 compute pw all property/atom omegax omegay omegaz angmomx angmomy angmomz
 variable erot atom 0.5*(c_pw[1]*c_pw[4]+c_pw[2]*c_pw[5]+c_pw[3]*c_pw[6])
@@ -121,10 +122,60 @@ def test_two_ranks(box):
     assert dr < 1e-4, dr
 
 
+def check_result(output):
+    """(lowest / highest eigenvalue, critical step) from the stiffness check's log line."""
+    import re
+    m = re.search(r"lowest / highest (\S+)\); critical time step 2/omega_max = (\S+)", output)
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def test_stiffness_check(box, tmp_path):
+    """The stiffness check at setup (force symmetric): for E2/E1 = 10 (G12 = 5 GPa) the
+    1000-grain box is stable up to E_R = 30 GPa and grows exponentially from 35 GPa
+    (doc/fictitious_stress.md 7); the check finds the lowest eigenvalue of M^-1 K positive
+    at 30 and negative at 35 GPa, where it stops the run, naming E_R and the constants.
+    Its critical step 2/omega_max is above the estimate of compute grain/timestep, which
+    is conservative."""
+    d, data = box
+    mat, _ = MATERIALS["e2e1_10"]
+    res, rows = energy_run(tmp_path, data, mat, 30e9, "symmetric", 0, 0.5)
+    assert res.returncode == 0, res.output[-1500:]
+    ratio, dtc = check_result(res.output)
+    print(f"E_R 30 GPa: lowest / highest {ratio:.3g}, critical step {dtc:.4g}")
+    assert ratio > 0.0
+    est = float(next(line.split()[1] for line in res.output.split("\n")
+                     if line.startswith("timestep ") and "$" not in line)) / 0.5
+    assert est < dtc < 3 * est
+    res, _ = energy_run(tmp_path, data, mat, 35e9, "symmetric", 0, 0.5)
+    assert res.returncode != 0
+    msg = res.error_message() or ""
+    assert "is indefinite" in msg and "E_R = 3.5e+10 with E1 1e+10 E2 1e+11 G12 5e+09" in msg, msg
+    ratio, _ = check_result(res.output)
+    print(f"E_R 35 GPa: lowest / highest {ratio:.3g}")
+    assert ratio < -1e-3
+    # check warn: the same verdict, and the run goes on; check no: no check
+    res, _ = energy_run(tmp_path, data, mat, 35e9, "symmetric", 0, 0.5, extra="check warn")
+    assert res.returncode == 0 and "is indefinite" in res.output
+    res, _ = energy_run(tmp_path, data, mat, 35e9, "symmetric", 0, 0.5, extra="check no")
+    assert res.returncode == 0 and check_result(res.output) is None
+
+
+def test_stiffness_check_two_ranks(box, tmp_path):
+    """The Lanczos start vector depends on the grain IDs only: 2 ranks give the same
+    extreme eigenvalues (round-off of the force sums apart)."""
+    d, data = box
+    mat, _ = MATERIALS["e2e1_10"]
+    r1, _ = energy_run(tmp_path, data, mat, 40e9, "symmetric", 0, 0.5, extra="check warn")
+    r2, _ = energy_run(tmp_path, data, mat, 40e9, "symmetric", 0, 0.5, nprocs=2,
+                       extra="check warn")
+    a, b = check_result(r1.output), check_result(r2.output)
+    assert a[0] < 0 and b[0] == pytest.approx(a[0], rel=1e-3) and b[1] == pytest.approx(a[1], rel=1e-6)
+
+
 def test_indefinite_stiffness_warning(box, tmp_path):
     """E_R above twice the smallest eigenvalue of C: a warning that names the constants."""
     d, data = box
     mat, _ = MATERIALS["e2e1_10"]
-    res, _ = energy_run(tmp_path, data, mat, 55e9, "symmetric", 0, 0.5)
+    res, _ = energy_run(tmp_path, data, mat, 55e9, "symmetric", 0, 0.5, extra="check warn")
     assert "is more than twice the smallest eigenvalue" in res.output
     assert "E1 1e+10 E2 1e+11 G12 5e+09" in res.output, res.output[-1500:]
