@@ -20,7 +20,7 @@ import numpy as np
 here = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(here.parent.parent / "unittest" / "python"))
 from ldemtest import run_voronoi  # noqa: E402
-from test_fictitious_energy import drift, energy_run  # noqa: E402
+from test_fictitious_energy import check_result, drift, energy_run  # noqa: E402
 
 
 def limit(E1, E2, nu23):
@@ -66,18 +66,25 @@ if __name__ == "__main__":
     run_voronoi(["--box", 0.05, 0.05, 0.05, "--grains", 1000, "--seed", 5, "--quiet",
                  "-o", "box.data"], work)
     print(f"1000 grains, {a.steps} steps at {a.factor} of the estimate, force {a.form}")
-    print("| material | E_R (GPa) | E_R / lambda_min | undamped: drift / fluctuation | "
-          "damped 0.3: E end / start | wall (s) |")
-    print("|---|---|---|---|---|---|")
+    print("| material | E_R (GPa) | E_R / lambda_min | stiffness check: lowest / highest | "
+          "undamped: drift / fluctuation | damped 0.3: E end / start | wall (s) |")
+    print("|---|---|---|---|---|---|---|")
     for name, m in MATERIALS.items():
         Mmax, lmin = moduli(m)
         Emax = max(m["E1"], m["E2"])
         for E_R in sorted({0.25 * Mmax, lmin, 2 * lmin, 0.5 * (m["E1"] + m["E2"]), Emax}):
             t0 = time.time()
             cells = []
+            verdict = ""
             for damp in (0.0, 0.3):
+                # check warn: the check's verdict in the log, and the run goes on to show
+                # what the dynamics do
                 res, rows = energy_run(work, work / "box.data", m, E_R, a.form, a.steps,
-                                       a.factor, damp=damp, every=100)
+                                       a.factor, damp=damp, every=100,
+                                       extra="check warn" if a.form == "symmetric" else "")
+                ck = check_result(res.output)
+                if ck and not verdict:
+                    verdict = f"{ck[0]:.2g} ({'indefinite' if ck[0] < -1e-5 else 'no negative'})"
                 ok = (res.returncode == 0 and len(rows) > 3 and np.all(np.isfinite(rows))
                       and rows[:, 4].max() < 10 * rows[0, 4])
                 if not ok:
@@ -87,5 +94,5 @@ if __name__ == "__main__":
                     cells.append(f"{dr:.1e} / {fl:.1e}")
                 else:
                     cells.append(f"{rows[-1, 4] / rows[0, 4]:.2e}")
-            print(f"| {name} | {E_R / 1e9:.2f} | {E_R / lmin:.2f} | {cells[0]} | {cells[1]} | "
-                  f"{time.time() - t0:.0f} |", flush=True)
+            print(f"| {name} | {E_R / 1e9:.2f} | {E_R / lmin:.2f} | {verdict} | {cells[0]} | "
+                  f"{cells[1]} | {time.time() - t0:.0f} |", flush=True)

@@ -14,7 +14,7 @@ each PHI: qP, qSV (polarized in the x-z plane) and SH (polarized along y).
 
   examples/waves/waves.py --build build                  # 3 orientations x 3 modes
   examples/waves/waves.py --build build --phi 45 --np 2
-  examples/waves/waves.py --build build --sig 1.5 --phi 90 --modes qP   # shorter waves
+  examples/waves/waves.py --build build --sig 6 --nx 192      # longer waves, longer box
 
 Prints the table of doc/validation.md 6, writes OUT/waves.json, OUT/waves_signals.png
 (gauge signals) and OUT/waves_dispersion.png (phase speed / Christoffel speed against
@@ -249,7 +249,8 @@ def main():
     ap.add_argument("--d", type=float, default=1e-3, help="grain size (m)")
     ap.add_argument("--nx", type=int, default=128, help="length of the box in grain sizes")
     ap.add_argument("--nyz", type=int, default=8, help="width of the box in grain sizes")
-    ap.add_argument("--sig", type=float, default=2.5, help="pulse width in grain sizes")
+    ap.add_argument("--sig", type=float, nargs="+", default=[1.5, 2.5, 4.0],
+                    help="pulse widths in grain sizes (each a set of runs)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--form", default="symmetric")
     ap.add_argument("--er", type=float, default=None, help="E_R (GPa; default lambda_min(C))")
@@ -265,26 +266,33 @@ def main():
     data, L = make_specimen(vor, out, a.d, a.nx, a.nyz, a.seed)
     ngr = a.nx * a.nyz * a.nyz
     print(f"{ngr} grains ({a.nx} x {a.nyz} x {a.nyz} grain sizes, periodic), d = {a.d * 1e3:g} mm, "
-          f"pulse sigma = {a.sig:g} d, E_R = {E_R / 1e9:.4g} GPa, force {a.form}, {a.np} rank(s)")
-    print("| angle of a to x | mode | Christoffel (m/s) | LDEM (m/s) | error | fit residual "
-          "(grain sizes) | energy change | steps | wall (s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          f"pulse sigma = {', '.join(f'{v:g}' for v in a.sig)} d, E_R = {E_R / 1e9:.4g} GPa, force {a.form}, {a.np} rank(s)")
+    print("| pulse sigma (d) | angle of a to x | mode | Christoffel (m/s) | LDEM (m/s) | error | "
+          "fit residual (d) | energy change | steps | wall (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     results = []
-    for phi in a.phi:
-        for mode in a.modes:
-            r = run_mode(lmp, out, data, L, a.d, mat, phi, mode, E_R, a.form, a.sig, nprocs=a.np)
-            r["grains"] = ngr
-            results.append(r)
-            print(f"| {phi:g} | {mode} | {r['c_th']:.1f} | {r['c']:.1f} | {100 * r['err']:+.2f} % | "
-                  f"{r['resid'] / a.d:.3f} | {energy_change(r):.1e} | {r['steps']} | "
-                  f"{r['wall']:.1f} |", flush=True)
-    # dispersion: phase speed between the first and the last gauge
+    for sig in a.sig:
+        for phi in a.phi:
+            for mode in a.modes:
+                r = run_mode(lmp, out, data, L, a.d, mat, phi, mode, E_R, a.form, sig,
+                             nprocs=a.np, tag=f"sig{sig:g}_phi{phi:g}_{mode}")
+                r["grains"] = ngr
+                results.append(r)
+                print(f"| {sig:g} | {phi:g} | {mode} | {r['c_th']:.1f} | {r['c']:.1f} | "
+                      f"{100 * r['err']:+.2f} % | {r['resid'] / a.d:.3f} | "
+                      f"{energy_change(r):.1e} | {r['steps']} | {r['wall']:.1f} |", flush=True)
+    # dispersion: phase speed between the first and the last gauge, at the wavelengths the
+    # pulse carries (spectrum above 10 % of its peak) and the windows resolve (up to their
+    # length, 8 sig)
     disp = []
     for r in results:
         f, c, amp = phase_speed(r["t"], r["S"][:, 0], r["S"][:, 5], r["xg"][0], r["xg"][5],
                                 r["ta"][0], r["ta"][5], r["sig"], r["c_th"])
-        disp.append(dict(phi=r["phi"], mode=r["mode"], lam_d=(c / f / a.d).tolist(),
-                         ratio=(c / r["c_th"]).tolist(), amp=amp.tolist()))
+        lam = c / f
+        keep = lam <= 8.0 * r["sig"]
+        disp.append(dict(sig_d=r["sig"] / a.d, phi=r["phi"], mode=r["mode"],
+                         lam_d=(lam[keep] / a.d).tolist(),
+                         ratio=(c[keep] / r["c_th"]).tolist(), amp=amp[keep].tolist()))
     js = [dict((k, v) for k, v in r.items() if k not in ("t", "S", "energy", "xg", "ta"))
           | dict(xg=r["xg"].tolist(), ta=r["ta"].tolist(), energy_change=energy_change(r))
           for r in results]
@@ -300,6 +308,7 @@ def plot(results, disp, out, d):
     import matplotlib.pyplot as plt
     phis = sorted({r["phi"] for r in results})
     modes = ["qP", "qSV", "SH"]
+    results = [r for r in results if r["sig"] == results[0]["sig"]]    # signals: first width
     fig, axs = plt.subplots(len(phis), 3, figsize=(12, 2.6 * len(phis)), squeeze=False)
     for r in results:
         ax = axs[phis.index(r["phi"])][modes.index(r["mode"])]
@@ -309,15 +318,20 @@ def plot(results, disp, out, d):
         ax.set_title(f"a at {r['phi']:g} deg to x, {r['mode']}: {r['c']:.0f} m/s "
                      f"({100 * r['err']:+.1f} %)", fontsize=9)
         ax.set_xlabel("time (us)", fontsize=8)
-    fig.suptitle("gauge signals (v . p / amp) at 1/16 ... 6/16 of the length; dotted: "
-                 "Christoffel arrival", fontsize=9)
+    fig.suptitle(f"gauge signals (v . p / amp), pulse sigma = {results[0]['sig'] / d:g} grain "
+                 "sizes; dotted: Christoffel arrival at each gauge", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "waves_signals.png", dpi=110)
     fig, ax = plt.subplots(figsize=(6.5, 4))
+    colours = {}
     for dd in disp:
+        key = (dd["phi"], dd["mode"])
         lam = np.array(dd["lam_d"])
-        m = np.array(dd["amp"]) > 0.1
-        ax.plot(lam[m], np.array(dd["ratio"])[m], label=f"{dd['phi']:g} deg {dd['mode']}")
+        if key not in colours:
+            line, = ax.plot(lam, dd["ratio"], label=f"{dd['phi']:g} deg {dd['mode']}", lw=1)
+            colours[key] = line.get_color()
+        else:
+            ax.plot(lam, dd["ratio"], color=colours[key], lw=1)
     ax.axhline(1.0, color="k", lw=0.6)
     ax.axhspan(0.97, 1.03, color="0.9")
     ax.set_xscale("log")

@@ -42,7 +42,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
-    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0)
+    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0)
 {
   writedata = 1;
   comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
@@ -508,7 +508,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   // minimization)
   fs_acc = fs_facet = nullptr;
   if (fict && update->whichflag == 1) {
-    fs_acc = fict->begin_tally(&fs_facet);
+    fs_acc = fict->begin_tally(&fs_facet, &fs_mode);
     fs_groupbit = fict->groupbit;
   }
   const int newton = force->newton_bond;
@@ -524,6 +524,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
 template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval_fict()
 {
   if (!fs_acc) eval<NEWTON, EVFLAG, FRAC, 0>();
+  else if (fs_mode == 3) eval<NEWTON, EVFLAG, FRAC, 3>();
   else if (!fs_facet) eval<NEWTON, EVFLAG, FRAC, 1>();
   else eval<NEWTON, EVFLAG, FRAC, 2>();
 }
@@ -538,7 +539,8 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval_fict()
    estimate from the intact bonds (after this step's ruptures), the broken
    bonds counted per grain, and with FICT 2 the facet point, normal and half
    area that the fix's force average needs, per bond (half area -1 where the
-   fix does not act): the same sums in the same order as the fix's own loop.
+   fix does not act); with FICT 3 the first pass of its symmetric form: the
+   same sums in the same order as the fix's own loops.
 ------------------------------------------------------------------------- */
 
 template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
@@ -620,7 +622,21 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     if (EVFLAG)
       ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], x[a][0] - x[b][0],
                    x[a][1] - x[b][1], x[a][2] - x[b][2]);
-    if (FICT) {
+    if (FICT == 3) {
+      // the symmetric form's first pass, as FixFictitiousStress::compute_symmetric makes it
+      const double *rec = bondstore[n];
+      const int ia = mask[a] & fbit, ib = mask[b] & fbit;
+      const int ta = NEWTON || a < nlocal, tb = NEWTON || b < nlocal;
+      if (!(ia && ib)) {
+        if (ia && ta) facc[a][lsq::sym::ACC_BAD] += 1.0;
+        if (ib && tb) facc[b][lsq::sym::ACC_BAD] += 1.0;
+      } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
+        if (ta) facc[a][lsq::sym::ACC_BROKEN] += 1.0;
+        if (tb) facc[b][lsq::sym::ACC_BROKEN] += 1.0;
+      } else
+        lsq::sym::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b], ta ? facc[a] : nullptr,
+                             tb ? facc[b] : nullptr);
+    } else if (FICT) {
       const double *rec = bondstore[n];
       if (!(mask[a] & mask[b] & fbit)) {
         if (FICT == 2) fc[HALF_AREA] = -1.0;

@@ -61,9 +61,9 @@ class BondRBSNAniso : public Bond {
   // plus Ffict, the fictitious facet force on a (lab frame); returns the
   // mode of failure, 0 if the bond holds
   int check_deferred(int n, int a, int b, const double *Ffict);
-  // fix fictitious-stress (force average, lever or compact), set in its init(): the force
-  // loop also makes that fix's least-squares sums (and facet data), so that the fix need
-  // not loop over the bonds again.  nullptr: no such fix (reset in init_style)
+  // fix fictitious-stress, set in its init(): the force loop also makes that fix's sums
+  // (least-squares sums and facet data, or the symmetric form's first pass), so that the
+  // fix need not loop over the bonds again for them.  nullptr: no such fix (reset in init_style)
   class FixFictitiousStress *fict;
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
@@ -106,8 +106,10 @@ class BondRBSNAniso : public Bond {
   // the fix's group bit
   double **fs_acc, **fs_facet;
   int fs_groupbit;
+  int fs_mode;    // FixFictitiousStress::begin_tally's mode
   template <int NEWTON, int EVFLAG, int FRAC> void eval_fict();
-  // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data
+  // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data, 3 the first pass
+  // of its symmetric form
   template <int NEWTON, int EVFLAG, int FRAC, int FICT> void eval();
 };
 

@@ -40,8 +40,9 @@ using LDEM::lsq::NACC;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
 // weights (a split facet, a partner outside the group); pass 2, only for grains that
 // have either, the least-squares sums S (9) and M (9)
-static constexpr int SYM_SG = 0, SYM_BROKEN = 9, SYM_BAD = 10, NSYM1 = 11, SYM_S = 11,
-                     NACC_SYM = 29;
+static constexpr int SYM_SG = lsq::sym::ACC_SG, SYM_BROKEN = lsq::sym::ACC_BROKEN,
+                     SYM_BAD = lsq::sym::ACC_BAD, NSYM1 = lsq::sym::NACC1,
+                     SYM_S = lsq::sym::ACC_S, NACC_SYM = lsq::sym::NACC;
 // facet-force forms (fix argument 'force')
 enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2, FORCE_SYMMETRIC = 3 };
 // per grain, symmetric form: T (9) and the estimator used
@@ -224,9 +225,9 @@ void FixFictitiousStress::init()
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
   if (bond->fracture_on) bond->defer_groupbit = groupbit;
-  // the bond loop makes the least-squares sums (and, for force average, the facet data)
-  // in its own pass over the bonds; not for the symmetric form, whose sums differ
-  bond->fict = fmode == FORCE_SYMMETRIC ? nullptr : this;
+  // the bond loop makes the estimator's sums (the least-squares ones, and for force
+  // average the facet data; the symmetric form's first pass) in its own pass over the bonds
+  bond->fict = this;
   fused_ready = fused_facets = 0;
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on)
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
@@ -291,14 +292,17 @@ void FixFictitiousStress::grow()
    then skips its own loop over the bonds.
 ------------------------------------------------------------------------- */
 
-double **FixFictitiousStress::begin_tally(double ***facet)
+double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
 {
   grow();
   const int nall = atom->nlocal + atom->nghost;
+  // the symmetric form's first pass (its least-squares sums follow only where needed)
+  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : nacc;
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
+    for (int k = 0; k < nzero; k++) acc[i][k] = 0.0;
   fused_ready = 1;
   *facet = nullptr;
+  *mode = fmode == FORCE_SYMMETRIC ? 3 : (fmode == FORCE_AVERAGE ? 2 : 1);
   if (fmode == FORCE_AVERAGE) {
     const int nb = neighbor->nbondlist;
     if (nb > maxfacets) {
@@ -321,6 +325,8 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
   if (fmode == FORCE_SYMMETRIC) {
     bond->ensure_records();
     setup_weights();
+    // the bond loop of this setup made its sums before the weights were set
+    fused_ready = 0;
   }
   pre_reverse(eflag, vflag);
 }
@@ -799,10 +805,12 @@ void FixFictitiousStress::compute_symmetric()
   double **rot = bond->rotations();
   const int frac = bond->fracture_on;
 
+  // pass 1: V eps = sym(sum u (x) g) of every grain whose bonds all have weights; usually
+  // made by bond_style rbsn/aniso in its own loop (begin_tally(), fused_ready), the same
+  // sums in the same order
+  if (!fused_ready) {
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
-
-  // pass 1: V eps = sym(sum u (x) g) of every grain whose bonds all have weights
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
@@ -821,27 +829,11 @@ void FixFictitiousStress::compute_symmetric()
       if (tb) acc[b][SYM_BROKEN] += 1.0;
       continue;
     }
-    double uA[3], uB[3];
-    lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
-    if (ta) {
-      double *s = acc[a];
-      if (rec[REC_GOKA] == 1.0) {
-        const double *g = rec + REC_GA;
-        for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) s[SYM_SG + 3 * p + q] += uA[p] * g[q];
-      } else
-        s[SYM_BAD] += 1.0;
-    }
-    if (tb) {
-      double *s = acc[b];
-      if (rec[REC_GOKB] == 1.0) {
-        const double *g = rec + REC_GB;
-        for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) s[SYM_SG + 3 * p + q] += uB[p] * g[q];
-      } else
-        s[SYM_BAD] += 1.0;
-    }
+    lsq::sym::tally_bond(rec, x[a], x[b], rot[a], rot[b], ta ? acc[a] : nullptr,
+                         tb ? acc[b] : nullptr);
   }
+  }
+  fused_ready = 0;
   if (newton) {
     comm_stage = 2;
     comm->reverse_comm(this);    // pass 1: 11 values per grain

@@ -57,7 +57,9 @@ class FixFictitiousStress : public Fix {
   // accumulators (LDEM::lsq layout), into which the loop makes the least-squares sums of
   // the bonds of this fix's group; *facet: per-bond facet data for force average (the
   // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
-  double **begin_tally(double ***facet);
+  // *mode: 1 least-squares sums, 2 with the facet data, 3 the symmetric form's first pass
+  // (LDEM::lsq::sym layout)
+  double **begin_tally(double ***facet, int *mode);
   double memory_usage() override;
 
   // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)

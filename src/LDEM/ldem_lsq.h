@@ -67,6 +67,41 @@ inline void tally_bond(const double *rec, const double *xa, const double *xb, co
   }
 }
 
+/* The symmetric form (force symmetric): per grain the sums V eps = sym(sum u (x) g) over
+   its bonds with shared-facet weights g (the records' REC_GA / REC_GB, ldem_estimator.h),
+   the counts of its broken bonds and of its bonds without weights or with a partner
+   outside the group (either switches the grain to the least-squares estimate), then
+   the least-squares sums of such grains (ACC_S ..., made only where needed). */
+namespace sym {
+  static constexpr int ACC_SG = 0, ACC_BROKEN = 9, ACC_BAD = 10, NACC1 = 11, ACC_S = 11,
+                       NACC = 29;
+
+  // an intact bond of two grains of the group (a: the smaller ID): u (x) g for each end
+  // this rank keeps (acc_a, acc_b non-null), or a count where that end has no weights
+  inline void tally_bond(const double *rec, const double *xa, const double *xb,
+                         const double *Ra, const double *Rb, double *acc_a, double *acc_b)
+  {
+    double uA[3], uB[3];
+    nucleus_jumps(rec, xa, xb, Ra, Rb, uA, uB);
+    if (acc_a) {
+      if (rec[REC_GOKA] == 1.0) {
+        const double *g = rec + REC_GA;
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += uA[p] * g[q];
+      } else
+        acc_a[ACC_BAD] += 1.0;
+    }
+    if (acc_b) {
+      if (rec[REC_GOKB] == 1.0) {
+        const double *g = rec + REC_GB;
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += uB[p] * g[q];
+      } else
+        acc_b[ACC_BAD] += 1.0;
+    }
+  }
+}    // namespace sym
+
 // the point and normal of the facet force (force average): the midpoint of the two
 // grains' images of the facet centroid, and A's facet normal (lab frame)
 static constexpr int FACET_P = 0, FACET_N = 3, FACET_HALF_AREA = 6, NFACET = 7;
