@@ -32,7 +32,9 @@ MATERIALS = {
 
 def run(work, data, mat, E_R, form, steps, factor, nprocs=1):
     t0 = time.time()
-    res, rows = energy_run(work, data, mat, E_R, form, steps, factor, nprocs)
+    # check warn: an indefinite stiffness is reported, and the run goes on to show it
+    res, rows = energy_run(work, data, mat, E_R, form, steps, factor, nprocs,
+                           extra="check warn" if form == "symmetric" else "")
     return res, rows, time.time() - t0
 
 

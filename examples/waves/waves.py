@@ -7,8 +7,10 @@ pulse of particle velocity polarized along one wave mode of the transversely iso
 mode's polarization from the Christoffel equation, and records the mean of v . p over six
 gauge slabs.  The speed is the slope of distance against arrival time (the centroid of
 the squared gauge signal, in a window that follows the pulse), fitted over the gauges;
-the dispersion is the phase speed 2 pi f dx / dphi(f) between the first and the last
-gauge.  Propagation is along x; the isotropy-plane normal a lies in the x-z plane at the
+the dispersion comes from standing waves (in.modes): every grain starts with
+v = amp p sum_m cos(2 pi m x / L), m = 1 ... 12, and the frequency of each Fourier
+component, fitted to its projection, gives the phase speed omega / k at the wavelength
+L / m.  Propagation is along x; the isotropy-plane normal a lies in the x-z plane at the
 angle PHI to x: 0 = across the isotropy plane, 90 = along it, 45 in between.  Modes, for
 each PHI: qP, qSV (polarized in the x-z plane) and SH (polarized along y).
 
@@ -18,8 +20,8 @@ each PHI: qP, qSV (polarized in the x-z plane) and SH (polarized along y).
 
 Prints the table of doc/validation.md 6, writes OUT/waves.json, OUT/waves_signals.png
 (gauge signals) and OUT/waves_dispersion.png (phase speed / Christoffel speed against
-wavelength / grain size).  Functions christoffel, arrival_times, fit_speed and
-phase_speed are used by unittest/python/test_waves.py.
+wavelength / grain size).  Functions christoffel, arrival_times, fit_speed,
+run_mode and run_modes are used by unittest/python/test_waves.py.
 """
 import argparse
 import json
@@ -122,30 +124,6 @@ def fit_speed(xg, ta):
     return float(c), float(np.max(np.abs(A @ [c, x0] - xg)))
 
 
-def phase_speed(t, s1, s2, x1, x2, t1, t2, sig, c_guess, frac=0.1):
-    """Phase speed c(f) = 2 pi f (x2 - x1) / (phase lag) from the windowed signals of two
-    gauges (Hann windows of +-4 pulse widths about the arrival times t1, t2); the
-    frequencies where both spectra hold at least `frac` of their peak.  The phase lag is
-    unwrapped from the one the group delay t2 - t1 predicts."""
-    dt = t[1] - t[0]
-    tw = 4.0 * sig / c_guess
-
-    def win(s, tc):
-        w = np.where(np.abs(t - tc) < tw, 0.5 * (1 + np.cos(np.pi * (t - tc) / tw)), 0.0)
-        return s * w
-
-    nfft = 8 * len(t)
-    f = np.fft.rfftfreq(nfft, dt)
-    F1 = np.fft.rfft(win(s1, t1), nfft)
-    F2 = np.fft.rfft(win(s2, t2), nfft)
-    keep = (np.abs(F1) > frac * np.abs(F1).max()) & (np.abs(F2) > frac * np.abs(F2).max()) & (f > 0)
-    dphi = np.angle(F1 * np.conj(F2))    # phase of s2 behind s1, modulo 2 pi
-    pred = 2 * np.pi * f * (t2 - t1)
-    dphi = dphi + 2 * np.pi * np.round((pred - dphi) / (2 * np.pi))
-    c = 2 * np.pi * f[keep] * (x2 - x1) / dphi[keep]
-    return f[keep], c, np.abs(F1[keep]) / np.abs(F1).max()
-
-
 # ---------------------------------------------------------------------------------------
 # runs
 
@@ -231,6 +209,70 @@ def run_mode(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", sig_d
                 E_R=E_R, nprocs=nprocs)
 
 
+def fit_frequency(t, a, w0, lo=0.6, hi=1.2):
+    """Angular frequency of a(t) = A cos(w t) + B sin(w t): the w in [lo, hi] w0 with the
+    smallest least-squares residual (a grid, then golden-section refinement)."""
+    def resid(w):
+        M = np.vstack([np.cos(w * t), np.sin(w * t)]).T
+        c, *_ = np.linalg.lstsq(M, a, rcond=None)
+        return float(np.sum((M @ c - a) ** 2))
+    ws = np.linspace(lo * w0, hi * w0, 601)
+    r = [resid(w) for w in ws]
+    k = int(np.argmin(r))
+    x0, x1 = ws[max(k - 1, 0)], ws[min(k + 1, len(ws) - 1)]
+    g = (np.sqrt(5) - 1) / 2
+    for _ in range(60):
+        xa, xb = x1 - g * (x1 - x0), x0 + g * (x1 - x0)
+        if resid(xa) < resid(xb):
+            x1 = xb
+        else:
+            x0 = xa
+    w = 0.5 * (x0 + x1)
+    return w, np.sqrt(resid(w) / max(np.sum(a ** 2), 1e-300))
+
+
+def run_modes(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", amp=1e-3, fdt=0.5,
+              nprocs=1, periods=1.25, tag=None, mpirun="mpirun"):
+    """Standing waves k_m = 2 pi m / L (m = 1 ... 12) of one mode at once (in.modes); for
+    each m the fitted frequency, the phase speed omega / k and the relative fit residual."""
+    modes = christoffel(mat, phi)
+    c_th, p = modes[mode]
+    a = axis_of(phi)
+    tag = tag or f"modes_phi{phi:g}_{mode}"
+    wd = pathlib.Path(work) / tag
+    wd.mkdir(parents=True, exist_ok=True)
+    var = dict(data=str(data), E1=mat["E1"], E2=mat["E2"], G12=mat["G12"], nu12=mat["nu12"],
+               nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
+               py=p[1], pz=p[2], amp=amp, lx=L[0], tend=periods * L[0] / c_th, fdt=fdt,
+               cut=2.5 * d, nevery=2)
+    cmd = [lmp, "-in", str(here / "in.modes"), "-log", "log.lammps", "-screen", "none"]
+    for k, v in var.items():
+        cmd += ["-var", k, repr(v) if isinstance(v, float) else str(v)]
+    if nprocs > 1:
+        cmd = [mpirun, "-np", str(nprocs), "--oversubscribe"] + cmd
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    t0 = time.time()
+    res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
+    wall = time.time() - t0
+    log = (wd / "log.lammps").read_text() if (wd / "log.lammps").exists() else ""
+    if res.returncode != 0:
+        raise RuntimeError(f"LAMMPS failed ({tag}):\n{res.stdout[-1500:]}{res.stderr[-1500:]}"
+                           f"{log[-1500:]}")
+    ts = None
+    for line in log.splitlines():
+        w = line.split()
+        if len(w) == 2 and w[0] == "timestep" and not w[1].startswith("$"):
+            ts = float(w[1])
+    M = np.loadtxt(wd / "modes.txt")
+    t = (M[:, 0] - M[0, 0]) * ts
+    out = []
+    for m in range(1, 13):
+        k = 2 * np.pi * m / L[0]
+        w, res_m = fit_frequency(t, M[:, m], c_th * k)
+        out.append(dict(m=m, lam_d=L[0] / m / d, c=w / k, ratio=w / k / c_th, resid=res_m))
+    return dict(phi=phi, mode=mode, c_th=c_th, modes=out, wall=wall, steps=int(M[-1, 0]))
+
+
 def energy_change(r):
     """Largest |E_total - E_total(0)| / E_total(0) over the run."""
     e = r["energy"]
@@ -249,13 +291,14 @@ def main():
     ap.add_argument("--d", type=float, default=1e-3, help="grain size (m)")
     ap.add_argument("--nx", type=int, default=128, help="length of the box in grain sizes")
     ap.add_argument("--nyz", type=int, default=8, help="width of the box in grain sizes")
-    ap.add_argument("--sig", type=float, nargs="+", default=[1.5, 2.5, 4.0],
+    ap.add_argument("--sig", type=float, nargs="+", default=[2.5, 4.0],
                     help="pulse widths in grain sizes (each a set of runs)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--form", default="symmetric")
     ap.add_argument("--er", type=float, default=None, help="E_R (GPa; default lambda_min(C))")
     ap.add_argument("--np", type=int, default=1)
     ap.add_argument("--no-plot", action="store_true")
+    ap.add_argument("--no-dispersion", action="store_true", help="pulses only (no in.modes runs)")
     a = ap.parse_args()
     out = pathlib.Path(a.out or pathlib.Path(a.build) / "waves").resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -281,18 +324,19 @@ def main():
                 print(f"| {sig:g} | {phi:g} | {mode} | {r['c_th']:.1f} | {r['c']:.1f} | "
                       f"{100 * r['err']:+.2f} % | {r['resid'] / a.d:.3f} | "
                       f"{energy_change(r):.1e} | {r['steps']} | {r['wall']:.1f} |", flush=True)
-    # dispersion: phase speed between the first and the last gauge, at the wavelengths the
-    # pulse carries (spectrum above 10 % of its peak) and the windows resolve (up to their
-    # length, 8 sig)
+    # dispersion: standing waves of 12 wavelengths L/m at once (in.modes), per mode
     disp = []
-    for r in results:
-        f, c, amp = phase_speed(r["t"], r["S"][:, 0], r["S"][:, 5], r["xg"][0], r["xg"][5],
-                                r["ta"][0], r["ta"][5], r["sig"], r["c_th"])
-        lam = c / f
-        keep = lam <= 8.0 * r["sig"]
-        disp.append(dict(sig_d=r["sig"] / a.d, phi=r["phi"], mode=r["mode"],
-                         lam_d=(lam[keep] / a.d).tolist(),
-                         ratio=(c[keep] / r["c_th"]).tolist(), amp=amp[keep].tolist()))
+    if not a.no_dispersion:
+        print("\nphase speed / Christoffel speed of standing waves, wavelength L/m (in.modes):")
+        print("| angle of a to x | mode | " + " | ".join(f"{a.nx / m:.1f} d" for m in range(1, 13))
+              + " | wall (s) |")
+        print("|---|---|" + "---|" * 13)
+        for phi in a.phi:
+            for mode in a.modes:
+                r = run_modes(lmp, out, data, L, a.d, mat, phi, mode, E_R, a.form, nprocs=a.np)
+                disp.append(r)
+                print(f"| {phi:g} | {mode} | " + " | ".join(f"{q['ratio']:.4f}" for q in r["modes"])
+                      + f" | {r['wall']:.0f} |", flush=True)
     js = [dict((k, v) for k, v in r.items() if k not in ("t", "S", "energy", "xg", "ta"))
           | dict(xg=r["xg"].tolist(), ta=r["ta"].tolist(), energy_change=energy_change(r))
           for r in results]
@@ -322,21 +366,18 @@ def plot(results, disp, out, d):
                  "sizes; dotted: Christoffel arrival at each gauge", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "waves_signals.png", dpi=110)
+    if not disp:
+        return
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    colours = {}
-    for dd in disp:
-        key = (dd["phi"], dd["mode"])
-        lam = np.array(dd["lam_d"])
-        if key not in colours:
-            line, = ax.plot(lam, dd["ratio"], label=f"{dd['phi']:g} deg {dd['mode']}", lw=1)
-            colours[key] = line.get_color()
-        else:
-            ax.plot(lam, dd["ratio"], color=colours[key], lw=1)
+    for r in disp:
+        lam = [q["lam_d"] for q in r["modes"]]
+        ax.plot(lam, [q["ratio"] for q in r["modes"]], "o-", ms=3, lw=1,
+                label=f"{r['phi']:g} deg {r['mode']}")
     ax.axhline(1.0, color="k", lw=0.6)
-    ax.axhspan(0.97, 1.03, color="0.9")
     ax.set_xscale("log")
     ax.set_xlabel("wavelength / grain size")
     ax.set_ylabel("phase speed / Christoffel speed")
+    ax.set_title("standing plane waves in a periodic block (in.modes)", fontsize=9)
     ax.legend(fontsize=7, ncol=3)
     fig.tight_layout()
     fig.savefig(out / "waves_dispersion.png", dpi=110)

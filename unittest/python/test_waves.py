@@ -77,3 +77,21 @@ def test_two_ranks(block):
     assert r1["S"].shape == r2["S"].shape
     assert np.abs(r2["S"] - r1["S"]).max() < 1e-8 * np.abs(r1["S"]).max()
     assert r2["c"] == pytest.approx(r1["c"], rel=1e-8)
+
+
+def test_standing_waves_dispersion(block):
+    """Standing waves of wavelengths L/m (m = 1 ... 12, 128 ... 10.7 grain sizes) of the qP
+    mode along the isotropy plane: the phase speed tends to Christoffel's as the
+    wavelength grows (within 0.2 % at 128 and 64 grain sizes), falls monotonically with
+    the wave number, by about (k d)^2 (the 64-grain-size deficit is 3-5x the 128 one), and
+    is within 3 % down to 12.8 grain sizes (measured: 2.1 %; 3.0 % at 10.7)."""
+    d, data, L = block
+    E_R = waves.ti_lambda_min(waves.ASAN)
+    r = waves.run_modes(LMP, d, data, L, D, waves.ASAN, 90.0, "qP", E_R, "symmetric")
+    ratio = np.array([q["ratio"] for q in r["modes"]])
+    print("phase speed / Christoffel at L/m:", " ".join(f"{v:.4f}" for v in ratio))
+    assert all(q["resid"] < 0.02 for q in r["modes"])
+    assert abs(ratio[0] - 1) < 2e-3 and abs(ratio[1] - 1) < 2e-3
+    assert np.all(np.diff(ratio) < 0)
+    assert 3 < (1 - ratio[1]) / (1 - ratio[0]) < 5
+    assert ratio[9] > 0.97    # L/10 = 12.8 grain sizes
