@@ -131,6 +131,32 @@ def find_exe(build, name, env):
     return os.environ.get(env) or str((pathlib.Path(build) / name).resolve())
 
 
+def run_lammps(lmp, script, wd, var, nprocs=1, mpirun="mpirun"):
+    """Run the input `script` (a file of this folder) in the folder wd with the variables
+    var; returns (log text, time step, wall time).  Raises with the end of the output if
+    LAMMPS fails."""
+    cmd = [lmp, "-in", str(here / script), "-log", "log.lammps", "-screen", "none"]
+    for k, v in var.items():
+        cmd += ["-var", k, repr(v) if isinstance(v, float) else str(v)]
+    if nprocs > 1:
+        cmd = [mpirun, "-np", str(nprocs), "--oversubscribe"] + cmd
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    t0 = time.time()
+    res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
+    wall = time.time() - t0
+    log = (wd / "log.lammps").read_text() if (wd / "log.lammps").exists() else ""
+    if res.returncode != 0:
+        raise RuntimeError(f"LAMMPS failed ({wd.name}):\n{res.stdout[-1500:]}"
+                           f"{res.stderr[-1500:]}{log[-1500:]}")
+    # the time step: the log's echo of the timestep command, after substitution
+    ts = None
+    for line in log.splitlines():
+        w = line.split()
+        if len(w) == 2 and w[0] == "timestep" and not w[1].startswith("$"):
+            ts = float(w[1])
+    return log, ts, wall
+
+
 def make_specimen(voronoi, work, d, nx, nyz, seed, lloyd=5):
     """A periodic box of nx x nyz x nyz grain sizes d (metres)."""
     L = (nx * d, nyz * d, nyz * d)
@@ -169,27 +195,9 @@ def run_mode(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", sig_d
                nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
                py=p[1], pz=p[2], amp=amp, sig=sig, gw=0.75 * d, tend=tend, fdt=fdt,
                cut=2.5 * d, **{f"g{k + 1}": x for k, x in enumerate(xg)})
-    cmd = [lmp, "-in", str(here / "in.waves"), "-log", "log.lammps", "-screen", "none"]
-    for k, v in var.items():
-        cmd += ["-var", k, repr(v) if isinstance(v, float) else str(v)]
-    if nprocs > 1:
-        cmd = [mpirun, "-np", str(nprocs), "--oversubscribe"] + cmd
-    t0 = time.time()
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
-    wall = time.time() - t0
-    log = (wd / "log.lammps").read_text() if (wd / "log.lammps").exists() else ""
-    if res.returncode != 0:
-        raise RuntimeError(f"LAMMPS failed ({tag}):\n{res.stdout[-1500:]}{res.stderr[-1500:]}"
-                           f"{log[-1500:]}")
+    log, ts, wall = run_lammps(lmp, "in.waves", wd, var, nprocs, mpirun)
     G = np.loadtxt(wd / "gauges.txt")
     step = G[:, 0]
-    # the time step: the log's echo of the timestep command, after substitution
-    ts = None
-    for line in log.splitlines():
-        w = line.split()
-        if len(w) == 2 and w[0] == "timestep" and not w[1].startswith("$"):
-            ts = float(w[1])
     t = step * ts
     S = G[:, 1:7]
     ta = arrival_times(t, S, xg, c_th, sig)
@@ -245,24 +253,7 @@ def run_modes(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", amp=
                nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
                py=p[1], pz=p[2], amp=amp, lx=L[0], tend=periods * L[0] / c_th, fdt=fdt,
                cut=2.5 * d, nevery=2)
-    cmd = [lmp, "-in", str(here / "in.modes"), "-log", "log.lammps", "-screen", "none"]
-    for k, v in var.items():
-        cmd += ["-var", k, repr(v) if isinstance(v, float) else str(v)]
-    if nprocs > 1:
-        cmd = [mpirun, "-np", str(nprocs), "--oversubscribe"] + cmd
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    t0 = time.time()
-    res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
-    wall = time.time() - t0
-    log = (wd / "log.lammps").read_text() if (wd / "log.lammps").exists() else ""
-    if res.returncode != 0:
-        raise RuntimeError(f"LAMMPS failed ({tag}):\n{res.stdout[-1500:]}{res.stderr[-1500:]}"
-                           f"{log[-1500:]}")
-    ts = None
-    for line in log.splitlines():
-        w = line.split()
-        if len(w) == 2 and w[0] == "timestep" and not w[1].startswith("$"):
-            ts = float(w[1])
+    log, ts, wall = run_lammps(lmp, "in.modes", wd, var, nprocs, mpirun)
     M = np.loadtxt(wd / "modes.txt")
     t = (M[:, 0] - M[0, 0]) * ts
     out = []

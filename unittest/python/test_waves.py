@@ -40,6 +40,11 @@ def test_christoffel_reference():
     m90 = waves.christoffel(m, 90.0)
     assert m90["SH"][0] == pytest.approx(np.sqrt(E2 / (2 * (1 + nu23)) / waves.RHO), rel=1e-12)
     assert m90["qSV"][0] == pytest.approx(np.sqrt(m["G12"] / waves.RHO), rel=1e-12)
+    # the example's own TI stiffness (it stands alone) is the tests' one
+    from test_fictitious import ti_stiffness
+    a = np.array([0.3, -0.5, 0.8])
+    assert np.allclose(waves.ti_stiffness(**m, a=a), ti_stiffness(**m, a=a), rtol=1e-14,
+                       atol=1e-14 * m["E2"])
     # at 45 degrees the qP polarization leaves the propagation direction
     p = waves.christoffel(m, 45.0)["qP"][1]
     assert 0.5 < abs(p[0]) < 0.999 and abs(p[1]) < 1e-12
