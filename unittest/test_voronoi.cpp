@@ -72,6 +72,32 @@ const Tessellation &cylinder(bool inscribed)
   return inscribed ? Ti : Te;
 }
 
+// the plain kernel against the tessellation's cell i: `c` clipped by the bisectors of
+// the points pts with xi (nearest first, tagged tags[k]) has its volume, centroid and
+// set of face tags
+void expect_brute_force_cell(const Tessellation &T, int i, ConvexPolyhedron c,
+                             const std::vector<Vec3> &pts, const std::vector<int> &tags)
+{
+  const double eps = 1e-12 * T.domain.size();
+  const Vec3 xi = T.seeds[i];
+  std::vector<std::pair<double, int>> ord;
+  for (int k = 0; k < (int) pts.size(); k++) ord.emplace_back((pts[k] - xi).squaredNorm(), k);
+  std::sort(ord.begin(), ord.end());
+  for (const auto &o : ord) {
+    const Vec3 xj = pts[o.second];
+    const Vec3 nrm = (xj - xi).normalized();
+    c.clip(nrm, nrm.dot(xi + xj) / 2.0, tags[o.second], eps);
+  }
+  c.remove_small_faces(T.stats.min_area);
+  const MassProperties a = c.mass_properties(), b = T.cells[i].mass_properties();
+  EXPECT_NEAR(a.volume, b.volume, 1e-12 * b.volume);
+  EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::cbrt(b.volume));
+  std::set<std::int64_t> ta, tb;
+  for (const auto &f : c.faces) ta.insert(f.tag);
+  for (const auto &f : T.cells[i].faces) tb.insert(f.tag);
+  EXPECT_EQ(ta, tb) << "grain " << i + 1;
+}
+
 // every interior face of grain i with neighbour j exists on grain j with
 // neighbour i: same area, opposite normal, same centroid, on the bisector of
 // the two nuclei.  Returns the number of facet sides checked.
@@ -213,29 +239,16 @@ TEST(Voronoi, CellsMatchBruteForceClipping)
   // the tessellation (Delaunay neighbours, early exit, FastCell) against the
   // plain kernel: the box clipped by the bisectors of ALL other seeds
   const Tessellation &T = box1000();
-  const Domain &d = T.domain;
   const int n = T.seeds.size();
-  const double eps = 1e-12 * d.size();
   for (int i = 0; i < n; i += 37) {
-    std::vector<std::pair<double, int>> ord;
+    std::vector<Vec3> pts;
+    std::vector<int> tags;
     for (int j = 0; j < n; j++)
-      if (j != i) ord.emplace_back((T.seeds[j] - T.seeds[i]).squaredNorm(), j);
-    std::sort(ord.begin(), ord.end());
-    ConvexPolyhedron c = d.polyhedron();
-    const Vec3 xi = T.seeds[i];
-    for (const auto &o : ord) {
-      const Vec3 xj = T.seeds[o.second];
-      const Vec3 nrm = (xj - xi).normalized();
-      c.clip(nrm, nrm.dot(xi + xj) / 2.0, o.second + 1, eps);
-    }
-    c.remove_small_faces(T.stats.min_area);
-    const MassProperties a = c.mass_properties(), b = T.cells[i].mass_properties();
-    EXPECT_NEAR(a.volume, b.volume, 1e-12 * b.volume);
-    EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::cbrt(b.volume));
-    std::set<std::int64_t> ta, tb;
-    for (const auto &f : c.faces) ta.insert(f.tag);
-    for (const auto &f : T.cells[i].faces) tb.insert(f.tag);
-    EXPECT_EQ(ta, tb) << "grain " << i + 1;
+      if (j != i) {
+        pts.push_back(T.seeds[j]);
+        tags.push_back(j + 1);
+      }
+    expect_brute_force_cell(T, i, T.domain.polyhedron(), pts, tags);
   }
 }
 
@@ -1096,36 +1109,19 @@ TEST(Voronoi, PeriodicCellsMatchBruteForce)
   const Tessellation &T = periodic600();
   const Domain &d = T.domain;
   const int n = T.seeds.size();
-  const double eps = 1e-12 * d.size();
   for (int i = 0; i < n; i += 29) {
-    const Vec3 xi = T.seeds[i];
-    std::vector<std::pair<double, int>> ord;
     std::vector<Vec3> pts;
-    std::vector<int> porig;
+    std::vector<int> tags;
     for (int s = 0; s < 27; s++) {
       const Vec3 shift((s % 3 - 1) * d.L[0], (s / 3 % 3 - 1) * d.L[1], (s / 9 - 1) * d.L[2]);
-      for (int j = 0; j < n; j++) {
-        if (j == i && s == 13) continue;
-        ord.emplace_back((T.seeds[j] + shift - xi).squaredNorm(), (int) pts.size());
-        pts.push_back(T.seeds[j] + shift);
-        porig.push_back(j);
-      }
+      for (int j = 0; j < n; j++)
+        if (j != i || s != 13) {
+          pts.push_back(T.seeds[j] + shift);
+          tags.push_back(j + 1);
+        }
     }
-    std::sort(ord.begin(), ord.end());
-    ConvexPolyhedron c = ConvexPolyhedron::box(xi - 1.0 * d.L, xi + 1.0 * d.L);
-    for (const auto &o : ord) {
-      const Vec3 xj = pts[o.second];
-      const Vec3 nrm = (xj - xi).normalized();
-      c.clip(nrm, nrm.dot(xi + xj) / 2.0, porig[o.second] + 1, eps);
-    }
-    c.remove_small_faces(T.stats.min_area);
-    const MassProperties a = c.mass_properties(), b = T.cells[i].mass_properties();
-    EXPECT_NEAR(a.volume, b.volume, 1e-12 * b.volume);
-    EXPECT_LT((a.centroid - b.centroid).norm(), 1e-12 * std::cbrt(b.volume));
-    std::set<std::int64_t> ta, tb;
-    for (const auto &f : c.faces) ta.insert(f.tag);
-    for (const auto &f : T.cells[i].faces) tb.insert(f.tag);
-    EXPECT_EQ(ta, tb) << "grain " << i + 1;
+    const Vec3 xi = T.seeds[i];
+    expect_brute_force_cell(T, i, ConvexPolyhedron::box(xi - d.L, xi + d.L), pts, tags);
   }
 }
 

@@ -157,6 +157,15 @@ def run_lammps(lmp, script, wd, var, nprocs=1, mpirun="mpirun"):
     return log, ts, wall
 
 
+def material_vars(data, mat, phi, p, E_R, form, d, fdt):
+    """The variables in.waves and in.modes share: the specimen, the material, its
+    orientation, the polarization, the time step and the ghost cutoff."""
+    a = axis_of(phi)
+    return dict(data=str(data), E1=mat["E1"], E2=mat["E2"], G12=mat["G12"], nu12=mat["nu12"],
+                nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
+                py=p[1], pz=p[2], fdt=fdt, cut=2.5 * d)
+
+
 def make_specimen(voronoi, work, d, nx, nyz, seed, lloyd=5):
     """A periodic box of nx x nyz x nyz grain sizes d (metres)."""
     L = (nx * d, nyz * d, nyz * d)
@@ -175,7 +184,6 @@ def run_mode(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", sig_d
     Christoffel speed, time, signals and the energy record."""
     modes = christoffel(mat, phi)
     c_th, p = modes[mode]
-    c_max = max(c for c, _ in modes.values())
     sig = sig_d * d
     # six gauges from 5 sig ahead of the pulse's start (clear of the initial pulse) to
     # 5 sig short of half the length: the +x pulse passes each before the -x pulse,
@@ -187,14 +195,12 @@ def run_mode(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", sig_d
                          f"{(20.0 * sig + 20.0 * d) / d:.0f}")
     xg = np.linspace(x1, x6, 6)
     tend = (xg[-1] + 5.0 * sig) / c_th
-    a = axis_of(phi)
     tag = tag or f"phi{phi:g}_{mode}"
     wd = pathlib.Path(work) / tag
     wd.mkdir(parents=True, exist_ok=True)
-    var = dict(data=str(data), E1=mat["E1"], E2=mat["E2"], G12=mat["G12"], nu12=mat["nu12"],
-               nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
-               py=p[1], pz=p[2], amp=amp, sig=sig, gw=0.75 * d, tend=tend, fdt=fdt,
-               cut=2.5 * d, **{f"g{k + 1}": x for k, x in enumerate(xg)})
+    var = material_vars(data, mat, phi, p, E_R, form, d, fdt)
+    var.update(amp=amp, sig=sig, gw=0.75 * d, tend=tend,
+               **{f"g{k + 1}": x for k, x in enumerate(xg)})
     log, ts, wall = run_lammps(lmp, "in.waves", wd, var, nprocs, mpirun)
     G = np.loadtxt(wd / "gauges.txt")
     step = G[:, 0]
@@ -213,8 +219,7 @@ def run_mode(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", sig_d
     energy = np.array(energy)
     return dict(phi=phi, mode=mode, c=c_fit, c_th=c_th, err=c_fit / c_th - 1.0, resid=resid,
                 p=p.tolist(), xg=xg, ta=ta, t=t, S=S, sig=sig, d=d, dt=ts, wall=wall,
-                steps=int(step[-1]), grains=None, energy=energy, c_max=c_max, form=form,
-                E_R=E_R, nprocs=nprocs)
+                steps=int(step[-1]), energy=energy, form=form, E_R=E_R, nprocs=nprocs)
 
 
 def fit_frequency(t, a, w0, lo=0.6, hi=1.2):
@@ -245,14 +250,11 @@ def run_modes(lmp, work, data, L, d, mat, phi, mode, E_R, form="symmetric", amp=
     each m the fitted frequency, the phase speed omega / k and the relative fit residual."""
     modes = christoffel(mat, phi)
     c_th, p = modes[mode]
-    a = axis_of(phi)
     tag = tag or f"modes_phi{phi:g}_{mode}"
     wd = pathlib.Path(work) / tag
     wd.mkdir(parents=True, exist_ok=True)
-    var = dict(data=str(data), E1=mat["E1"], E2=mat["E2"], G12=mat["G12"], nu12=mat["nu12"],
-               nu23=mat["nu23"], ER=E_R, form=form, ax=a[0], ay=a[1], az=a[2], px=p[0],
-               py=p[1], pz=p[2], amp=amp, lx=L[0], tend=periods * L[0] / c_th, fdt=fdt,
-               cut=2.5 * d, nevery=2)
+    var = material_vars(data, mat, phi, p, E_R, form, d, fdt)
+    var.update(amp=amp, lx=L[0], tend=periods * L[0] / c_th, nevery=2)
     log, ts, wall = run_lammps(lmp, "in.modes", wd, var, nprocs, mpirun)
     M = np.loadtxt(wd / "modes.txt")
     t = (M[:, 0] - M[0, 0]) * ts

@@ -454,10 +454,9 @@ void BondRBSNAniso::store_records()
       const int b = atom->map(btag);
       if (b < 0 || b >= nlocal) continue;
       for (int mb = 0; mb < atom->num_bond[b]; mb++)
-        if (atom->bond_atom[b][mb] == tag[j]) {
+        if (atom->bond_atom[b][mb] == tag[j])
           for (int k = 0; k < REC_SIZE; k++)
             fix_bond_history->update_atom_value(b, mb, k, commbuf[j][1 + k]);
-        }
     }
   }
   memory->destroy(commbuf);
@@ -625,17 +624,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     if (FICT == 3) {
       // the symmetric form's first pass, as FixFictitiousStress::compute_symmetric makes it
       const double *rec = bondstore[n];
-      const int ia = mask[a] & fbit, ib = mask[b] & fbit;
-      const int ta = NEWTON || a < nlocal, tb = NEWTON || b < nlocal;
-      if (!(ia && ib)) {
-        if (ia && ta) facc[a][lsq::sym::ACC_BAD] += 1.0;
-        if (ib && tb) facc[b][lsq::sym::ACC_BAD] += 1.0;
-      } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
-        if (ta) facc[a][lsq::sym::ACC_BROKEN] += 1.0;
-        if (tb) facc[b][lsq::sym::ACC_BROKEN] += 1.0;
-      } else
-        lsq::sym::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b], ta ? facc[a] : nullptr,
-                             tb ? facc[b] : nullptr);
+      lsq::sym::tally(rec, mask[a] & fbit, mask[b] & fbit, FRAC && rec[REC_STATE] != BOND_INTACT,
+                      x[a], x[b], rotmat[a], rotmat[b], (NEWTON || a < nlocal) ? facc[a] : nullptr,
+                      (NEWTON || b < nlocal) ? facc[b] : nullptr);
     } else if (FICT) {
       const double *rec = bondstore[n];
       if (!(mask[a] & mask[b] & fbit)) {

@@ -435,12 +435,10 @@ void FixFictitiousStress::stiffness_check()
     for (int i = 0; i < nlocal; i++) {
       for (int k = 0; k < 3; k++) x[i][k] = x0[3 * i + k] + s * u[6 * i + k];
       // q = (1, s theta / 2) * q0, normalized
-      const double *q = &q0[4 * i];
-      const double a[3] = {0.5 * s * u[6 * i + 3], 0.5 * s * u[6 * i + 4], 0.5 * s * u[6 * i + 5]};
-      double qn[4] = {q[0] - a[0] * q[1] - a[1] * q[2] - a[2] * q[3],
-                      q[1] + a[0] * q[0] + a[1] * q[3] - a[2] * q[2],
-                      q[2] + a[1] * q[0] + a[2] * q[1] - a[0] * q[3],
-                      q[3] + a[2] * q[0] + a[0] * q[2] - a[1] * q[1]};
+      const double dq[4] = {1.0, 0.5 * s * u[6 * i + 3], 0.5 * s * u[6 * i + 4],
+                            0.5 * s * u[6 * i + 5]};
+      double qn[4];
+      rbsn::quat_mul(dq, &q0[4 * i], qn);
       const double qq = sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3]);
       for (int k = 0; k < 4; k++) quat[i][k] = qn[k] / qq;
     }
@@ -459,7 +457,7 @@ void FixFictitiousStress::stiffness_check()
     for (int k = 0; k < 6; k++) w[6 * i + k] = LDEM::lanczos::start_component(atom->tag[i], k);
   double nw = sqrt(dot(w, w));
   for (auto &v : w) v /= nw;
-  double bprev = 0.0, lmin = 0.0, lmax = 0.0;
+  double bprev = 0.0;
   int iters = 0;
   for (int j = 0; j < check_iter; j++) {
     apply(w, z);
@@ -474,8 +472,8 @@ void FixFictitiousStress::stiffness_check()
     for (int k = 0; k < n6; k++) w[k] = z[k] / b;
     bprev = b;
   }
-  lmin = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, 0);
-  lmax = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, iters - 1);
+  const double lmin = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, 0);
+  const double lmax = LDEM::lanczos::eigenvalue(alpha.data(), beta.data(), iters, iters - 1);
 
   // the present state back: positions, orientations, the fix's per-grain data, forces
   for (int i = 0; i < nlocal; i++) {
@@ -809,29 +807,18 @@ void FixFictitiousStress::compute_symmetric()
   // made by bond_style rbsn/aniso in its own loop (begin_tally(), fused_ready), the same
   // sums in the same order
   if (!fused_ready) {
-  for (int i = 0; i < nall; i++)
-    for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
-  for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    const int ia = mask[a] & groupbit, ib = mask[b] & groupbit;
-    const int ta = newton || a < nlocal, tb = newton || b < nlocal;
-    if (!(ia && ib)) {
-      // a partner outside the group: the grain's weights do not apply
-      if (ia && ta) acc[a][SYM_BAD] += 1.0;
-      if (ib && tb) acc[b][SYM_BAD] += 1.0;
-      continue;
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
+    for (int n = 0; n < nbondlist; n++) {
+      if (bondlist[n][2] <= 0) continue;
+      int a = bondlist[n][0], b = bondlist[n][1];
+      record::order_ends(tag, a, b);
+      const double *rec = bondstore[n];
+      lsq::sym::tally(rec, mask[a] & groupbit, mask[b] & groupbit,
+                      frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
+                      (newton || a < nlocal) ? acc[a] : nullptr,
+                      (newton || b < nlocal) ? acc[b] : nullptr);
     }
-    const double *rec = bondstore[n];
-    if (frac && rec[REC_STATE] != BOND_INTACT) {
-      if (ta) acc[a][SYM_BROKEN] += 1.0;
-      if (tb) acc[b][SYM_BROKEN] += 1.0;
-      continue;
-    }
-    lsq::sym::tally_bond(rec, x[a], x[b], rot[a], rot[b], ta ? acc[a] : nullptr,
-                         tb ? acc[b] : nullptr);
-  }
   }
   fused_ready = 0;
   if (newton) {

@@ -100,6 +100,23 @@ namespace sym {
         acc_b[ACC_BAD] += 1.0;
     }
   }
+
+  // one bond of the first pass (a: the smaller ID; acc_a, acc_b: the ends this rank keeps,
+  // else null): a partner outside the group makes the other end's weights inapplicable, a
+  // broken bond is counted, an intact bond of two grains of the group is summed
+  inline void tally(const double *rec, bool in_a, bool in_b, bool broken, const double *xa,
+                    const double *xb, const double *Ra, const double *Rb, double *acc_a,
+                    double *acc_b)
+  {
+    if (!(in_a && in_b)) {
+      if (in_a && acc_a) acc_a[ACC_BAD] += 1.0;
+      if (in_b && acc_b) acc_b[ACC_BAD] += 1.0;
+    } else if (broken) {
+      if (acc_a) acc_a[ACC_BROKEN] += 1.0;
+      if (acc_b) acc_b[ACC_BROKEN] += 1.0;
+    } else
+      tally_bond(rec, xa, xb, Ra, Rb, acc_a, acc_b);
+  }
 }    // namespace sym
 
 // the point and normal of the facet force (force average): the midpoint of the two
