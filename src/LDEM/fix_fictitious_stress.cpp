@@ -33,10 +33,14 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-// per grain: the least-squares sums S (9) and M (9), the number of broken bonds
-// (LDEM::lsq::ACC_BROKEN = 18, NACC = 19)
+// per grain: the least-squares sums S (9), the number of broken bonds, and where its
+// cached M^-1 is out of date, M (9) (LDEM::lsq layout)
 using LDEM::lsq::ACC_BROKEN;
+using LDEM::lsq::ACC_M;
 using LDEM::lsq::NACC;
+using LDEM::lsq::NACC1;
+// per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
+static constexpr int MI_OK = 9, MI_BROKEN = 10, NMI = 11;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
 // weights (a split facet, a partner outside the group); pass 2, only for grains that
 // have either, the least-squares sums S (9) and M (9)
@@ -63,7 +67,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0), check_mode(-1), check_iter(60), check_done(0),
     check_ratio(0.0), check_dtc(0.0),
-    nmax(0), acc(nullptr), sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
+    nmax(0), acc(nullptr), minv(nullptr), stale(nullptr), cache_ok(0), cache_natoms(-1),
+    sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), fused_ready(0), fused_facets(0), avec(nullptr), bond(nullptr)
 {
@@ -172,6 +177,12 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
   comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 6 : 6);
   comm_reverse = nacc;
+  // the least-squares forms keep each grain's M^-1 with the grain
+  if (fmode != FORCE_SYMMETRIC) {
+    maxexchange = NMI;
+    FixFictitiousStress::grow_arrays(atom->nmax);
+    atom->add_callback(Atom::GROW);
+  }
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
     error->warning(FLERR,
@@ -184,6 +195,9 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
 
 FixFictitiousStress::~FixFictitiousStress()
 {
+  if (minv) atom->delete_callback(id, Atom::GROW);
+  memory->destroy(minv);
+  memory->destroy(stale);
   memory->destroy(acc);
   memory->destroy(sf);
   memory->destroy(gl);
@@ -277,7 +291,9 @@ void FixFictitiousStress::grow()
     memory->destroy(sf);
     memory->destroy(gl);
     memory->destroy(ts);
+    memory->destroy(stale);
     memory->create(acc, nmax, nacc, "fictitious-stress:acc");
+    if (fmode != FORCE_SYMMETRIC) memory->create(stale, nmax, "fictitious-stress:stale");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
     if (fmode == FORCE_SYMMETRIC) memory->create(ts, nmax, NTS, "fictitious-stress:ts");
@@ -297,7 +313,7 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
   grow();
   const int nall = atom->nlocal + atom->nghost;
   // the symmetric form's first pass (its least-squares sums follow only where needed)
-  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : nacc;
+  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : NACC1;
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < nzero; k++) acc[i][k] = 0.0;
   fused_ready = 1;
@@ -328,6 +344,8 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
     // the bond loop of this setup made its sums before the weights were set
     fused_ready = 0;
   }
+  // the bonds may have changed since the last run (delete_bonds, groups, a data file)
+  cache_ok = 0;
   pre_reverse(eflag, vflag);
 }
 
@@ -626,7 +644,7 @@ void FixFictitiousStress::compute_strain_and_stress()
   // are left here.  The same loop otherwise.
   if (!fused_ready) {
     for (int i = 0; i < nall; i++)
-      for (int k = 0; k < nacc; k++) acc[i][k] = 0.0;
+      for (int k = 0; k < NACC1; k++) acc[i][k] = 0.0;
     for (int n = 0; n < nbondlist; n++) {
       if (bondlist[n][2] <= 0) continue;
       if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
@@ -645,8 +663,9 @@ void FixFictitiousStress::compute_strain_and_stress()
   }
   fused_ready = 0;
   if (newton) {
-    comm->reverse_comm(this);    // acc: nacc values per grain
+    comm->reverse_comm(this);    // acc: S and the broken bonds, 10 values per grain
   }
+  update_lsq_cache();
 
   bigint skipped = 0;
   elocal = 0.0;
@@ -657,10 +676,8 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (!(atom->mask[i] & groupbit)) continue;
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
-    const double *S = acc[i];
-    const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
-    double Mi[9];
-    if (!lsq_inverse(acc[i] + 9, cmax, Mi)) {
+    const double *S = acc[i], *Mi = minv[i];
+    if (Mi[MI_OK] == 0.0) {
       skipped++;
       continue;
     }
@@ -683,6 +700,75 @@ void FixFictitiousStress::compute_strain_and_stress()
   }
   nskipped = skipped;
   comm->forward_comm(this);    // sf: 6 values per grain (+ gl: 13 with force compact)
+}
+
+/* ----------------------------------------------------------------------
+   least-squares forms: M^-1 of the grains whose set of intact bonds changed
+   (all of them after a setup or a split; with breakable bonds, those whose
+   count of broken bonds is not the one their M^-1 was made with).  M is a
+   sum over the grain's intact bonds of body-frame constants of their
+   records, so it is summed again only here, in the bonds' order, and the
+   estimate is the one a sum at every step would give, to the bit.  Without
+   breakable bonds and splits this runs once per run.  A grain with a
+   broken bond keeps an estimate only if its M is well conditioned
+   (cond/broken).
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::update_lsq_cache()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  const int *mask = atom->mask;
+  const int all = !cache_ok || atom->natoms != cache_natoms;
+  if (!all && !bond->fracture_on) return;
+  int nstale = 0;
+  for (int i = 0; i < nlocal; i++) {
+    stale[i] = (mask[i] & groupbit) && (all || minv[i][MI_BROKEN] != acc[i][ACC_BROKEN]);
+    nstale += stale[i] != 0.0;
+  }
+  if (!all) {
+    int any = 0;
+    MPI_Allreduce(&nstale, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return;
+  }
+  if (newton) {
+    comm_stage = 6;
+    comm->forward_comm(this);    // the stale flags of the ghosts, whose bonds sum here
+  }
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  const int frac = bond->fracture_on;
+  for (int i = 0; i < nall; i++)
+    for (int k = ACC_M; k < NACC; k++) acc[i][k] = 0.0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    const int la = (newton || a < nlocal) && stale[a] != 0.0;
+    const int lb = (newton || b < nlocal) && stale[b] != 0.0;
+    if (!(la || lb)) continue;
+    if (!(mask[a] & mask[b] & groupbit)) continue;
+    const double *rec = bondstore[n];
+    if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+    lsq::tally_bond_m(rec, la ? acc[a] + ACC_M : nullptr, lb ? acc[b] + ACC_M : nullptr);
+  }
+  if (newton) {
+    comm_stage = 5;
+    comm->reverse_comm(this);    // M: 9 values per grain
+  }
+  comm_stage = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (stale[i] == 0.0) continue;
+    double *Mi = minv[i];
+    const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
+    Mi[MI_OK] = lsq_inverse(acc[i] + ACC_M, cmax, Mi) ? 1.0 : 0.0;
+    Mi[MI_BROKEN] = acc[i][ACC_BROKEN];
+  }
+  cache_ok = 1;
+  cache_natoms = atom->natoms;
 }
 
 /* ----------------------------------------------------------------------
@@ -853,6 +939,7 @@ void FixFictitiousStress::compute_symmetric()
       if (frac && rec[REC_STATE] != BOND_INTACT) continue;
       lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], la ? acc[a] + SYM_S : nullptr,
                       lb ? acc[b] + SYM_S : nullptr);
+      lsq::tally_bond_m(rec, la ? acc[a] + SYM_S + 9 : nullptr, lb ? acc[b] + SYM_S + 9 : nullptr);
     }
     if (newton) {
       comm_stage = 4;
@@ -1255,6 +1342,10 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
     for (int i = 0; i < n; i++) buf[m++] = ts[list[i]][TS_MODE];
     return m;
   }
+  if (comm_stage == 6) {
+    for (int i = 0; i < n; i++) buf[m++] = stale[list[i]];
+    return m;
+  }
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = 0; i < n; i++)
       for (int k = 0; k < NTS; k++) buf[m++] = ts[list[i]][k];
@@ -1283,6 +1374,10 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
     for (int i = first; i < first + n; i++) ts[i][TS_MODE] = buf[m++];
     return;
   }
+  if (comm_stage == 6) {
+    for (int i = first; i < first + n; i++) stale[i] = buf[m++];
+    return;
+  }
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = first; i < first + n; i++)
       for (int k = 0; k < NTS; k++) ts[i][k] = buf[m++];
@@ -1298,12 +1393,28 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
       for (int k = 0; k < NGL; k++) gl[i][k] = buf[m++];
 }
 
+// the accumulator values a reverse communication carries: the least-squares forms' S and
+// broken bonds (stage 0) or M (stage 5); the symmetric form's pass 1 (stage 2) or pass 2
+// (stage 4)
+void FixFictitiousStress::reverse_range(int &k0, int &k1) const
+{
+  k0 = 0;
+  k1 = NACC1;
+  if (comm_stage == 5) {
+    k0 = ACC_M;
+    k1 = NACC;
+  } else if (comm_stage == 2) {
+    k1 = NSYM1;
+  } else if (comm_stage == 4) {
+    k0 = SYM_S;
+    k1 = NACC_SYM;
+  }
+}
+
 int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 {
-  // symmetric form: pass 1 (stage 2) or pass 2 (stage 4) values only
-  const int k0 = comm_stage == 4 ? SYM_S : 0;
-  const int k1 = comm_stage == 2 ? NSYM1 : nacc;
-  int m = 0;
+  int k0, k1, m = 0;
+  reverse_range(k0, k1);
   for (int i = first; i < first + n; i++)
     for (int k = k0; k < k1; k++) buf[m++] = acc[i][k];
   return m;
@@ -1311,8 +1422,8 @@ int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 
 void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 {
-  const int k0 = comm_stage == 4 ? SYM_S : 0;
-  const int k1 = comm_stage == 2 ? NSYM1 : nacc;
+  int k0, k1;
+  reverse_range(k0, k1);
   int m = 0;
   for (int i = 0; i < n; i++)
     for (int k = k0; k < k1; k++) acc[list[i]][k] += buf[m++];
@@ -1321,6 +1432,33 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 double FixFictitiousStress::memory_usage()
 {
   return (double) nmax *
-      (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0)) *
+      (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
+       (fmode != FORCE_SYMMETRIC ? NMI + 1 : 0)) *
       sizeof(double) + (double) maxfacets * lsq::NFACET * sizeof(double);
+}
+
+/* ----------------------------------------------------------------------
+   the least-squares forms' M^-1 cache moves with its grain
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::grow_arrays(int n)
+{
+  memory->grow(minv, n, NMI, "fictitious-stress:minv");
+}
+
+void FixFictitiousStress::copy_arrays(int i, int j, int /*delflag*/)
+{
+  for (int k = 0; k < NMI; k++) minv[j][k] = minv[i][k];
+}
+
+int FixFictitiousStress::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < NMI; k++) buf[k] = minv[i][k];
+  return NMI;
+}
+
+int FixFictitiousStress::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < NMI; k++) minv[nlocal][k] = buf[k];
+  return NMI;
 }

@@ -52,6 +52,10 @@ class FixFictitiousStress : public Fix {
   void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
 
   // for bond_style rbsn/aniso, at the start of its force loop: this step's zeroed
   // accumulators (LDEM::lsq layout), into which the loop makes the least-squares sums of
@@ -81,7 +85,15 @@ class FixFictitiousStress : public Fix {
   double check_ratio; // its lowest over highest eigenvalue of M^-1 K (0: not run)
   double check_dtc;   // its critical time step 2 / omega_max (0: not run)
   int nmax;
-  double **acc;       // per grain: S (9) and M (9) sums of the estimator, broken bonds (1)
+  double **acc;       // per grain: S (9) sums of the estimator, broken bonds (1), M (9)
+                      // sums where needed (LDEM::lsq layout), or the symmetric form's
+                      // sums (LDEM::lsq::sym layout)
+  double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
+                      // 1 if usable (1), the broken bonds it was made with (1); moves with
+                      // the grain (exchange, sort)
+  double *stale;      // per grain: 1 where minv is out of date (this step's pass 2)
+  int cache_ok;       // minv holds every grain's matrix (0 after a setup)
+  bigint cache_natoms;    // the number of grains it was made for (a split changes it)
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
   double **gl;        // per grain (compact form only): G (9) and axis (3) in the lab frame,
                       // 1 if the grain has an estimate (13 values)
@@ -90,7 +102,7 @@ class FixFictitiousStress : public Fix {
   double **wbuf;      // per grain, while the weights are handed to the bond records
   int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
                       // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
-                      // 3 its damage flags
+                      // 3 its damage flags, 5 the M sums, 6 the stale flags
   int nacc;           // accumulator values per grain
   int fwd_sigma;      // symmetric form: the forward communication also carries sf
   bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
@@ -108,6 +120,8 @@ class FixFictitiousStress : public Fix {
   void stiffness_check();
   void check_forces(double *out);
   void compute_strain_and_stress();
+  void update_lsq_cache();
+  void reverse_range(int &k0, int &k1) const;
   void setup_weights();
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();

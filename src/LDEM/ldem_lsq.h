@@ -18,17 +18,25 @@
 namespace LDEM {
 namespace lsq {
 
-// per grain: the least-squares sums S (9) and M (9) and the number of broken bonds
-static constexpr int ACC_S = 0, ACC_M = 9, ACC_BROKEN = 18, NACC = 19;
+/* Per grain, the least-squares estimate G = S M^-1: S = sum w u (x) d0 changes every
+   step, M = sum w d0 (x) d0 (body frame) only when the grain's set of intact bonds
+   does (a rupture, a split).  Pass 1, every step: S (9) and the number of broken bonds
+   (its key: a grain whose count changed needs a new M^-1); pass 2, only for such grains:
+   M (9). */
+static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, NACC = 19;
 
-// the least-squares sums of one bond end: S += w u (x) d0, M += w d0 (x) d0
-inline void tally(double *s, double w, const double *u, const double *d0)
+// one bond end: S += w u (x) d0
+inline void tally_s(double *s, double w, const double *u, const double *d0)
 {
   for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++) {
-      s[3 * p + q] += w * u[p] * d0[q];
-      s[9 + 3 * p + q] += w * d0[p] * d0[q];
-    }
+    for (int q = 0; q < 3; q++) s[3 * p + q] += w * u[p] * d0[q];
+}
+
+// one bond end: M += w d0 (x) d0
+inline void tally_m(double *m, double w, const double *d0)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) m[3 * p + q] += w * d0[p] * d0[q];
 }
 
 /* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
@@ -49,21 +57,36 @@ inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
   }
 }
 
-// both ends of an intact bond (a: the smaller ID): the sums of each end that this rank
-// keeps (tally_a, tally_b: the end is owned here or newton bond is on)
+// both ends of an intact bond (a: the smaller ID): S of each end that this rank keeps
+// (s_a, s_b: the end is owned here or newton bond is on; else nullptr)
 inline void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
-                       const double *Rb, double *acc_a, double *acc_b)
+                       const double *Rb, double *s_a, double *s_b)
 {
   const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
   double uA[3], uB[3], d0[3];
   nucleus_jumps(rec, xa, xb, Ra, Rb, uA, uB);
-  if (acc_a) {
+  if (s_a) {
     for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
-    tally(acc_a, w, uA, d0);
+    tally_s(s_a, w, uA, d0);
   }
-  if (acc_b) {
+  if (s_b) {
     for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
-    tally(acc_b, w, uB, d0);
+    tally_s(s_b, w, uB, d0);
+  }
+}
+
+// both ends of an intact bond: M of each end this rank keeps (from the record alone)
+inline void tally_bond_m(const double *rec, double *m_a, double *m_b)
+{
+  const double w = rec[REC_KA], h = rec[REC_H];
+  double d0[3];
+  if (m_a) {
+    for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
+    tally_m(m_a, w, d0);
+  }
+  if (m_b) {
+    for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
+    tally_m(m_b, w, d0);
   }
 }
 
@@ -71,7 +94,8 @@ inline void tally_bond(const double *rec, const double *xa, const double *xb, co
    its bonds with shared-facet weights g (the records' REC_GA / REC_GB, ldem_estimator.h),
    the counts of its broken bonds and of its bonds without weights or with a partner
    outside the group (either switches the grain to the least-squares estimate), then
-   the least-squares sums of such grains (ACC_S ..., made only where needed). */
+   the least-squares sums of such grains (S at ACC_S, M at ACC_S + 9, made only where
+   needed). */
 namespace sym {
   static constexpr int ACC_SG = 0, ACC_BROKEN = 9, ACC_BAD = 10, NACC1 = 11, ACC_S = 11,
                        NACC = 29;

@@ -8,6 +8,7 @@ cleavage-plane columns.  Bad input.
 """
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -294,3 +295,62 @@ print "CONTACTS $(c_tot)"
         counts_.append(float(res.output.split("CONTACTS ")[-1].split()[0]))
     assert counts_[0] == 0 and counts_[1] == 0
     assert counts_[2] > 1000
+
+
+CACHE_INPUT = """units si
+atom_style grain
+atom_modify map array
+boundary s s s
+comm_modify cutoff 0.02
+special_bonds lj 0 1 1 coul 0 1 1
+read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices fix LDEM_GRAINS faces Faces
+bond_style rbsn/aniso
+bond_coeff * 60e9 sigma_t 2e6 c 5e6 phi 20 kc 1e9 phi_r 18
+fix fs all fictitious-stress 54.4e9 68.3e9 17.1e9 0.2 0.3 axis 0 0 1 force {form}
+fix 1 all nve/grain
+fix v all viscous 200
+velocity all create 3e17 1 loop geom
+compute cf all rbsn/fracture
+thermo_style custom step c_cf[3]
+thermo 1
+run 300
+print "INCREMENTAL $(f_fs:%.17g)"
+write_dump all custom a.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g
+run 0
+print "FRESH $(f_fs:%.17g)"
+write_dump all custom b.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+
+
+@pytest.mark.parametrize("form,nprocs", [("average", 1), ("average", 2), ("compact", 1)])
+def test_estimator_matrices_follow_the_ruptures(tmp_path, form, nprocs):
+    """The least-squares forms keep each grain's M^-1 between steps and make it again only
+    for the grains whose count of broken bonds changed.  After 300 steps with ruptures
+    spread over the run, the forces and the fictitious energy of the last step (made with
+    matrices updated rupture by rupture) equal those of a run 0 at the same positions
+    (every matrix made afresh at its setup) to round-off; a matrix left with a broken
+    bond in it changes the torques of its grain and its neighbours by percents."""
+    ldemtest.run_voronoi(["--box", 0.05, 0.05, 0.05, "--grains", 1000, "--seed", 1,
+                          "--quiet", "-o", "g.data"], tmp_path)
+    r = run_lammps(CACHE_INPUT.format(form=form), tmp_path, nprocs=nprocs)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    rows = {}
+    for m in re.finditer(r"^\s*(\d+)\s+(\d+)\s*$", r.log, re.M):
+        rows.setdefault(int(m.group(1)), int(m.group(2)))
+    broken = [rows[s] for s in range(301)]
+    # ruptures at many steps of the run, none in its last step (else the run 0 would see
+    # a bond set that the last step did not)
+    assert broken[0] == 0 and broken[300] > 20
+    assert len(set(broken)) > 10
+    assert broken[299] == broken[300]
+    e_inc = float(re.search(r"^INCREMENTAL (\S+)", r.log, re.M).group(1))
+    e_new = float(re.search(r"^FRESH (\S+)", r.log, re.M).group(1))
+    assert e_inc != 0.0
+    assert abs(e_inc - e_new) <= 1e-9 * abs(e_new)
+    a = np.loadtxt(tmp_path / "a.dump", skiprows=9)
+    b = np.loadtxt(tmp_path / "b.dump", skiprows=9)
+    assert np.array_equal(a[:, 0], b[:, 0])
+    # the torques (fix viscous, which damps the run, acts on the forces with the velocity
+    # of the half step in the run and of the full step in the run 0)
+    scale = np.abs(b[:, 4:7]).max()
+    assert np.abs(a[:, 4:7] - b[:, 4:7]).max() <= 1e-9 * scale
