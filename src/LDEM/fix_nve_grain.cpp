@@ -9,11 +9,76 @@
 #include "atom_vec_grain.h"
 #include "error.h"
 #include "update.h"
-#include "math_extra.h"
+#include "ldem_rbsn.h"
 
 #include <cmath>
 
 using namespace LAMMPS_NS;
+
+/* ----------------------------------------------------------------------
+   the rotation update of fix nve/asphere (MathExtra::mq_to_omega,
+   MathExtra::richardson), the same arithmetic apart from the inverse
+   moments, made once per grain per half step instead of once per use: this
+   is a fifth of a plain step
+------------------------------------------------------------------------- */
+
+namespace {
+
+// inverse principal moments (0 for a zero moment, as mq_to_omega treats it)
+inline void inverse_moments(const double *I, double *iI)
+{
+  for (int k = 0; k < 3; k++) iI[k] = I[k] == 0.0 ? 0.0 : 1.0 / I[k];
+}
+
+// space-frame spin from space-frame angular momentum m at orientation q
+inline void spin(const double *m, const double *q, const double *iI, double *w)
+{
+  double R[9];
+  LDEM::rbsn::quat_to_mat(q, R);
+  const double b0 = (R[0] * m[0] + R[3] * m[1] + R[6] * m[2]) * iI[0];
+  const double b1 = (R[1] * m[0] + R[4] * m[1] + R[7] * m[2]) * iI[1];
+  const double b2 = (R[2] * m[0] + R[5] * m[1] + R[8] * m[2]) * iI[2];
+  w[0] = R[0] * b0 + R[1] * b1 + R[2] * b2;
+  w[1] = R[3] * b0 + R[4] * b1 + R[5] * b2;
+  w[2] = R[6] * b0 + R[7] * b1 + R[8] * b2;
+}
+
+// c = (0, w) * q / 1 (dq/dt = 1/2 w q without the 1/2)
+inline void wq(const double *w, const double *q, double *c)
+{
+  c[0] = -w[0] * q[1] - w[1] * q[2] - w[2] * q[3];
+  c[1] = q[0] * w[0] + w[1] * q[3] - w[2] * q[2];
+  c[2] = q[0] * w[1] + w[2] * q[1] - w[0] * q[3];
+  c[3] = q[0] * w[2] + w[0] * q[2] - w[1] * q[1];
+}
+
+inline void normalize(double *q)
+{
+  const double s = 1.0 / sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int k = 0; k < 4; k++) q[k] *= s;
+}
+
+// one full quaternion step of length 2 dtq with the spin w at the half step (Richardson:
+// twice two half steps minus one full step); w becomes the spin at the midpoint
+inline void richardson(double *q, const double *m, double *w, const double *iI, double dtq)
+{
+  double c[4], qfull[4], qhalf[4];
+  wq(w, q, c);
+  for (int k = 0; k < 4; k++) {
+    qfull[k] = q[k] + dtq * c[k];
+    qhalf[k] = q[k] + 0.5 * dtq * c[k];
+  }
+  normalize(qfull);
+  normalize(qhalf);
+  spin(m, qhalf, iI, w);
+  wq(w, qhalf, c);
+  for (int k = 0; k < 4; k++) qhalf[k] += 0.5 * dtq * c[k];
+  normalize(qhalf);
+  for (int k = 0; k < 4; k++) q[k] = 2.0 * qhalf[k] - qfull[k];
+  normalize(q);
+}
+
+}    // namespace
 
 /* ---------------------------------------------------------------------- */
 
@@ -75,10 +140,12 @@ void FixNVEGrain::initial_integrate(int /*vflag*/)
 
       // omega at the half step from the half-step angmom and current q,
       // then a full quaternion step (Richardson iteration, normalised)
-      MathExtra::mq_to_omega(angmom[i], quat[i], inertia[i], omega[i]);
-      MathExtra::richardson(quat[i], angmom[i], omega[i], inertia[i], dtq);
+      double iI[3];
+      inverse_moments(inertia[i], iI);
+      spin(angmom[i], quat[i], iI, omega[i]);
+      richardson(quat[i], angmom[i], omega[i], iI, dtq);
       // half-step spin at the new orientation: what the forces of this step see
-      MathExtra::mq_to_omega(angmom[i], quat[i], inertia[i], omega[i]);
+      spin(angmom[i], quat[i], iI, omega[i]);
     }
   if (unstable >= 0) blow_up(unstable);
 }
@@ -123,6 +190,8 @@ void FixNVEGrain::final_integrate()
       angmom[i][0] += dtf * torque[i][0];
       angmom[i][1] += dtf * torque[i][1];
       angmom[i][2] += dtf * torque[i][2];
-      MathExtra::mq_to_omega(angmom[i], quat[i], inertia[i], omega[i]);
+      double iI[3];
+      inverse_moments(inertia[i], iI);
+      spin(angmom[i], quat[i], iI, omega[i]);
     }
 }
