@@ -364,6 +364,47 @@ TEST(Voronoi, LloydNarrowsNucleusDistances)
   }
 }
 
+// --pin: a pinned seed stays where it was put through the Lloyd iterations, the others
+// move, and a nucleus just inside a face makes the cell that face cuts through its nucleus
+TEST(Voronoi, PinnedSeedStaysThroughLloyd)
+{
+  const double Lb = 0.1;
+  const Domain d = Domain::box(Lb, Lb, Lb);
+  std::vector<Vec3> seeds = random_seeds(d, 2000, 3);
+  const Vec3 pin(0.0, 0.0, 0.5 * Lb - 1e-5);
+  int k = 0;
+  for (int i = 1; i < (int) seeds.size(); i++)
+    if ((seeds[i] - pin).norm() < (seeds[k] - pin).norm()) k = i;
+  seeds[k] = pin;
+  TessellateOptions o;
+  o.lloyd = 10;
+  o.pinned = {k};
+  const Tessellation T = tessellate(d, seeds, o);
+  EXPECT_EQ(T.seeds[k], pin);    // exactly
+  int moved = 0;
+  for (int i = 0; i < (int) seeds.size(); i++)
+    if (i != k && (T.seeds[i] - seeds[i]).norm() > 1e-4) moved++;
+  EXPECT_GT(moved, 1900);
+  // the pinned cell: its nucleus inside it, its top face through (nearly) the nucleus,
+  // so about half a mean cell, roughly centred on the axis
+  const ConvexPolyhedron &c = T.cells[k];
+  EXPECT_GT(c.inscribed_radius(pin), 0.0);
+  const MassProperties mp = c.mass_properties();
+  const double V = mp.volume;
+  const Vec3 x = mp.centroid;
+  const double vmean = Lb * Lb * Lb / seeds.size();
+  EXPECT_GT(V, 0.2 * vmean);
+  EXPECT_LT(V, 0.9 * vmean);
+  EXPECT_LT(std::hypot(x(0), x(1)), 0.5 * std::cbrt(vmean));
+  // without the pin the same seeds relax away from the point
+  TessellateOptions o2;
+  o2.lloyd = 10;
+  const Tessellation T2 = tessellate(d, seeds, o2);
+  EXPECT_GT((T2.seeds[k] - pin).norm(), 1e-4);
+  o.pinned = {(int) seeds.size()};
+  EXPECT_THROW(tessellate(d, seeds, o), std::runtime_error);
+}
+
 TEST(Voronoi, GrainProperties)
 {
   const Tessellation &T = cylinder(false);

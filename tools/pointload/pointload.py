@@ -57,7 +57,7 @@ def env_for(build):
 # ----------------------------------------------------------------------------- GBM
 
 def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point", grade=None,
-            lloyd=None):
+            lloyd=None, pin=None):
     from ldemtest import Grains
     env = env_for(build)
     os.makedirs(work, exist_ok=True)
@@ -69,6 +69,13 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
         gen += ["--grade"] + [str(v) for v in grade]
     if lloyd is not None:
         gen += ["--lloyd", str(lloyd)]
+    if pin is not None:
+        # a nucleus on the axis, pin x the mean grain size below the loaded point: the
+        # loaded grain is centred on the load
+        if grade:
+            raise SystemExit("--pin is measured on uniform specimens only")
+        d = (L ** 3 / grains) ** (1 / 3)
+        gen += ["--pin", "0", "0", repr(L / 2 - pin * d)]
     subprocess.run(gen, check=True, env=env)
     g = Grains(data)
     bottom = [int(g.ids[k]) for k in range(len(g.ids)) if any(t == -5 for t, _, _ in g.faces[k])]
@@ -421,10 +428,11 @@ def fem_cached(out, theta, n, patch=None, rigid=None):
 
 
 def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grade=None,
-             extra=(), png=True, lloyd=None):
-    tag = f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") + ("" if load == "point" else "_" + load)
+             extra=(), png=True, lloyd=None, pin=None):
+    tag = (f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") +
+           ("" if load == "point" else "_" + load) + ("" if pin is None else f"_pin{pin:g}"))
     gbm = run_gbm(build, os.path.join(out, "gbm_" + tag), n, t, seed=seed, extra=extra,
-                  load=load, grade=grade, lloyd=lloyd)
+                  load=load, grade=grade, lloyd=lloyd, pin=pin)
     gbm["grade"] = grade
     if fem_load == "point":
         fem = fem_cached(out, t, fem_n)
@@ -435,7 +443,7 @@ def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grad
     r = compare(gbm, fem, t, os.path.join(out, f"pointload_{tag}.png") if png else None)
     r.update(theta=t, grains=n, seed=seed, graded=grade, load=load, fem_load=fem_load,
              fem_n=fem_n, gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"],
-             converged=gbm["converged"], vars=list(extra), lloyd=lloyd)
+             converged=gbm["converged"], vars=list(extra), lloyd=lloyd, pin=pin)
     print(json.dumps(r), flush=True)
     return r
 
@@ -550,6 +558,10 @@ def main():
                     help="graded specimen: the ldem-voronoi --grade arguments")
     ap.add_argument("--lloyd", type=int, default=None,
                     help="one: Lloyd iterations of the specimen (default: ldem-voronoi's, 10)")
+    ap.add_argument("--pin", type=float, default=None,
+                    help="one: a nucleus on the axis this fraction of a mean grain size below "
+                         "the loaded point (ldem-voronoi --pin), so that the loaded grain is "
+                         "centred on the load")
     ap.add_argument("--quick", action="store_true", help="all: only seed 1, no 2e4 grains")
     ap.add_argument("--from", dest="source", default=None,
                     help="recompute: the JSON lines printed by a study (default OUT/results.json)")
@@ -573,7 +585,8 @@ def main():
             json.dump(results, f, indent=1)
     elif args.mode == "one":
         results = [one_case(build, out, args.grains, args.theta, args.seed, args.fem_n,
-                            args.load, fem_load, args.grade, args.var, lloyd=args.lloyd)]
+                            args.load, fem_load, args.grade, args.var, lloyd=args.lloyd,
+                            pin=args.pin)]
     elif args.mode == "rigid-grain":
         with open(os.path.join(out, "rigid_grain.json"), "a") as f:
             for seed in args.seeds or [args.seed]:

@@ -143,12 +143,13 @@ struct TessellateOptions {
   int lloyd = 10;
   int threads = 0;    // 0: std::thread::hardware_concurrency()
   Grading grading;    // active(): the Lloyd centroids are weighted by it
+  std::vector<int> pinned;    // seeds the Lloyd iterations leave where they are
 };
 
 /* Delaunay (CGAL) -> neighbour lists -> each cell = domain clipped by the
    bisectors (nearest first).  `lloyd` centroidal iterations first, each
-   moving every seed to its cell's centroid (weighted by opt.grading when
-   it is active).  Then faces of area below
+   moving every seed (but the opt.pinned ones) to its cell's centroid
+   (weighted by opt.grading when it is active).  Then faces of area below
    min_area = 1e-14 (V/N)^(2/3) are removed and interior facets are made
    consistent (face tag j on grain i <=> face tag i on grain j; a facet
    present on one side only is dropped on both).  Throws std::runtime_error

@@ -919,6 +919,8 @@ Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seed
   T.domain = dom;
   for (const Vec3 &x : seeds)
     if (!dom.inside(x)) throw std::runtime_error("ldem-voronoi: a seed lies outside the domain");
+  for (int i : opt.pinned)
+    if (i < 0 || i >= n) throw std::runtime_error("ldem-voronoi: a pinned seed index is out of range");
 
   // Lloyd iterations
   auto t0 = Clock::now();
@@ -926,6 +928,7 @@ Tessellation LDEM::Voronoi::tessellate(const Domain &dom, std::vector<Vec3> seed
   std::vector<double> vol;
   for (int it = 0; it < opt.lloyd; it++) {
     cell_centroids(dom, seeds, opt.threads, cen, vol, &T.stats, &opt.grading);
+    for (int i : opt.pinned) cen[i] = seeds[i];
     seeds = cen;
     if (dom.any_periodic())
       for (Vec3 &x : seeds) x = dom.wrap(x);

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <new>
@@ -25,7 +26,7 @@ const char *USAGE =
     "usage: ldem-voronoi (--box LX LY LZ [--periodic x|y|z|xy|...|xyz] |\n"
     "                     --cylinder D H [--sides M] [--prism equal-area|inscribed])\n"
     "                    (--grains N | --grain-size L | --lattice NX NY NZ | --seeds FILE)\n"
-    "                    [--grade X Y Z R0 RATIO [GROWTH]]\n"
+    "                    [--grade X Y Z R0 RATIO [GROWTH]] [--pin X Y Z]...\n"
     "                    [--seed S] [--lloyd K] [--density RHO]\n"
     "                    [--cleavage-dip DELTA --cleavage-dipdir OMEGA |\n"
     "                     --cleavage-angle THETA --cleavage-axis x|y] [--cleavage-scatter DEG]\n"
@@ -74,6 +75,38 @@ std::vector<Vec3> read_seeds(const std::string &path, const Domain &dom)
   std::fclose(fp);
   if (seeds.size() < 2) fail("--seeds: " + path + " gives fewer than 2 seeds");
   return seeds;
+}
+
+/* --pin: for each point, the nearest seed not yet pinned moves there (in the order given);
+   returns the indices of the pinned seeds, which the Lloyd iterations leave in place */
+std::vector<int> pin_seeds(const Domain &dom, const std::vector<Vec3> &pins,
+                           std::vector<Vec3> &seeds)
+{
+  std::vector<int> idx;
+  for (const Vec3 &p : pins) {
+    char where[160];
+    std::snprintf(where, sizeof(where), "--pin %.9g %.9g %.9g", p(0), p(1), p(2));
+    if (!p.allFinite() || !dom.inside(p))
+      fail(std::string(where) + ": the point must lie strictly inside the specimen (which is "
+           "centred on the origin); for a nucleus on a face, pin it a small fraction of a grain "
+           "size inside");
+    int best = -1;
+    double d2 = 0.0;
+    for (int i = 0; i < (int) seeds.size(); i++) {
+      if (std::find(idx.begin(), idx.end(), i) != idx.end()) continue;
+      const double e = (seeds[i] - p).squaredNorm();
+      if (best < 0 || e < d2) {
+        best = i;
+        d2 = e;
+      }
+    }
+    if (best < 0) fail(std::string(where) + ": more --pin points than grains");
+    for (int j : idx)
+      if ((seeds[j] - p).norm() == 0.0) fail(std::string(where) + " is given twice");
+    seeds[best] = p;
+    idx.push_back(best);
+  }
+  return idx;
 }
 
 double to_double(const std::string &opt, const char *s)
@@ -141,6 +174,7 @@ static int run(int argc, char **argv)
   double dip = 0.0, dipdir = 0.0, cangle = 0.0;
   char caxis = 'x';
   std::string out, vtk, fractions, seeds_file;
+  std::vector<Vec3> pins;    // --pin: nuclei kept where they are given
   bool have_grade = false;
   Grading grade;
 
@@ -241,6 +275,11 @@ static int run(int argc, char **argv)
         if (end != argv[i + 1] && *end == '\0') grade.growth = to_double(syn, argv[++i]);
       }
       have_grade = true;
+    } else if (a == "--pin") {
+      need(3);
+      Vec3 x;
+      for (int k = 0; k < 3; k++) x(k) = to_double(a, argv[++i]);
+      pins.push_back(x);
     } else if (a == "--seed") {
       need(1);
       const long long s = to_int(a, argv[++i]);
@@ -416,6 +455,7 @@ static int run(int argc, char **argv)
     topt.lloyd = lloyd >= 0 ? lloyd : (seeds_file.empty() ? 10 : 0);
     topt.threads = threads;
     if (have_grade) topt.grading = grade;
+    topt.pinned = pin_seeds(dom, pins, seeds);
     tess = tessellate(dom, seeds, topt);
     auto t0 = Clock::now();
     grains = make_grains(tess, gopt);

@@ -27,6 +27,13 @@ BAD = [
     (["--cylinder", "1", "1", "--grains", "50", "--periodic", "z"], "--periodic needs --box"),
     (["--box", "0.02", "0.03", "0.03", "--lattice", "2", "3", "3", "--lloyd", "0", "--periodic",
       "x"], "shares two facets with one neighbour"),
+    (["--box", "1", "1", "1", "--grains", "50", "--pin", "0", "0", "0.5"],
+     "--pin 0 0 0.5: the point must lie strictly inside the specimen"),
+    (["--box", "1", "1", "1", "--grains", "50", "--pin", "0", "0"], "--pin"),
+    (["--box", "1", "1", "1", "--grains", "50", "--pin", "0", "0", "0.1", "--pin", "0", "0",
+      "0.1"], "is given twice"),
+    (["--box", "1", "1", "1", "--grains", "2", "--pin", "0", "0", "0.1", "--pin", "0", "0.1",
+      "0", "--pin", "0.1", "0", "0"], "more --pin points than grains"),
 ]
 
 
