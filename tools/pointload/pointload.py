@@ -47,6 +47,9 @@ MAT = dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.2, nu23=0.3)
 # fine grains within 15 mm of the load, growing by 1.2 per grain outwards to 3x that size
 GRADE = ("0", "0", str(L / 2), "0.015", "3", "1.2")
 GRADED = [(1500, GRADE), (3000, GRADE)]
+# --pin: a nucleus on the axis this fraction of the mean grain size below the loaded point
+# (0.5: a whole grain centred under the load; doc/validation.md 3)
+PIN = 0.5
 
 
 def env_for(build):
@@ -386,8 +389,8 @@ def plot_error_vs_time(results, png):
         for t in sorted({r["theta"] for r in results}):
             for graded, style in ((False, "o-"), (True, "s--")):
                 rs = sorted((r for r in results if r["theta"] == t and bool(r.get("graded")) == graded
-                             and r["seed"] == 1 and r.get("load", "point") == "point"),
-                            key=lambda r: r["grains"])
+                             and r["seed"] == 1 and r.get("load", "point") == "point"
+                             and r.get("pin") is None), key=lambda r: r["grains"])
                 if not rs:
                     continue
                 ax.plot([r["gbm_time"] for r in rs], [100 * r[key] for r in rs], style,
@@ -396,9 +399,15 @@ def plot_error_vs_time(results, png):
                 for r in rs:
                     ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r[key]), fontsize=7,
                                 xytext=(3, 3), textcoords="offset points")
-            extra = [r for r in results if r["theta"] == t and r["seed"] != 1]
+            extra = [r for r in results if r["theta"] == t and r["seed"] != 1
+                     and r.get("pin") is None]
             ax.plot([r["gbm_time"] for r in extra], [100 * r[key] for r in extra], ".",
                     color=colours.get(int(t), "k"))
+            pinned = [r for r in results if r["theta"] == t and r.get("pin") is not None]
+            if pinned:
+                ax.plot([r["gbm_time"] for r in pinned], [100 * r[key] for r in pinned], "^",
+                        color=colours.get(int(t), "k"), mfc="none",
+                        label=f"theta = {t:g}, 1e4 uniform, nucleus under the load")
         ax.axhline(5, color="0.5", ls="--", lw=0.8)
         ax.axhline(10, color="0.5", ls=":", lw=0.8)
         ax.set_xscale("log")
@@ -407,7 +416,7 @@ def plot_error_vs_time(results, png):
         ax.set_title(title)
     axs[0].legend(fontsize=7)
     fig.suptitle("Point load on the axis: GBM against CalculiX loaded at the centre node "
-                 "(labels: grains; dots: seeds 2, 3)")
+                 "(labels: grains; dots: seeds 2, 3; triangles: seeds 1-3 with --pin)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
@@ -427,10 +436,15 @@ def fem_cached(out, theta, n, patch=None, rigid=None):
     return fem
 
 
+def case_tag(t, n, seed, grade=None, load="point", pin=None):
+    """The name of a case's directory and figure."""
+    return (f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") +
+            ("" if load == "point" else "_" + load) + ("" if pin is None else f"_pin{pin:g}"))
+
+
 def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grade=None,
              extra=(), png=True, lloyd=None, pin=None):
-    tag = (f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") +
-           ("" if load == "point" else "_" + load) + ("" if pin is None else f"_pin{pin:g}"))
+    tag = case_tag(t, n, seed, grade, load, pin)
     gbm = run_gbm(build, os.path.join(out, "gbm_" + tag), n, t, seed=seed, extra=extra,
                   load=load, grade=grade, lloyd=lloyd, pin=pin)
     gbm["grade"] = grade
@@ -457,7 +471,8 @@ def recompute(out, source=None):
     res = []
     for r in old:
         grade = r.get("graded")
-        tag = f"t{int(r['theta'])}_n{r['grains']}_s{r['seed']}" + ("_graded" if grade else "")
+        tag = case_tag(r["theta"], r["grains"], r["seed"], grade, r.get("load", "point"),
+                       r.get("pin"))
         work = os.path.join(out, "gbm_" + tag)
         g = Grains(os.path.join(work, "pl.data"))
         gbm = dict(rows=np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9),
@@ -612,6 +627,11 @@ def main():
             for t in (60, 0, 90):
                 for seed in (2, 3):
                     results.append(one_case(build, out, 10000, t, seed, args.fem_n, png=False))
+        # a nucleus on the axis just under the load (ldem-voronoi --pin): 1e4 uniform grains
+        for t in (60, 0, 90):
+            for seed in ((1,) if args.quick else (1, 2, 3)):
+                results.append(one_case(build, out, 10000, t, seed, args.fem_n, pin=PIN,
+                                        png=(seed == 1)))
         with open(resfile, "w") as f:
             json.dump(results, f, indent=1)
     if len(results) > 1:
@@ -621,7 +641,8 @@ def main():
         if args.mode != "plot":
             shutil.copy(resfile, os.path.join(args.figures, "pointload_results.json"))
         for fn in os.listdir(out):
-            if fn.endswith(".png") and ("_n10000_s1." in fn or "graded" in fn or "vs_time" in fn):
+            if fn.endswith(".png") and ("_n10000_s1." in fn or "_n10000_s1_pin" in fn or
+                                        "graded" in fn or "vs_time" in fn):
                 shutil.copy(os.path.join(out, fn), args.figures)
 
 
