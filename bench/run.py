@@ -40,6 +40,7 @@ PARTS = {
     "scale": ("scale/scale.py", ["--sizes", "1000", "10000", "100000", "1000000", "--ranks", "1", "2",
                                  "--steps", "100", "--features", "100000", "--orders", "bins"],
               "40 min"),
+    "balance": ("scale/balance.py", ["--grains", "20000", "--steps", "300", "--repeat", "3"], "4 min"),
     "stability": ("rbsn/stability.py", [], "10 min"),
     "alpha": ("rbsn/alpha_table.py", [], "3 min, measured"),
     "ucs": ("ucs/ucs_timestep.py", [], "15 min"),
