@@ -217,3 +217,73 @@ TEST(Fracture, FastCriterionAgreesWithTheFormula)
   EXPECT_GT(modes[BOND_BROKEN_TENSION], 1000);
   EXPECT_GT(modes[BOND_BROKEN_SHEAR], 1000);
 }
+
+TEST(Fracture, CheckOnTheTotalForceNeedsNoFacetFrame)
+{
+  // fix fictitious-stress adds a facet force Ff to a bond's spring force before the rupture
+  // check; the bond loop keeps the spring's normal force, its shear force in the lab frame
+  // (BondState::Tl) and the moment terms, and the check projects Ff on the normal alone.
+  // Against projecting Ff on the facet frame (n, s, t), on random facets, displacements,
+  // rotations and forces:
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const FractureParams p{14.5e6, 59.8e6, std::tan(21.9 * M_PI / 180.0)};
+  const double h = 0.008, a = 0.005, b = 0.004, A = a * b, E = 60e9;
+  int modes[3] = {0, 0, 0};
+  for (int k = 0; k < 20000; k++) {
+    double n[3] = {u(gen), u(gen), u(gen)}, r[3] = {u(gen), u(gen), u(gen)}, s[3];
+    const double nn = std::sqrt(rbsn::dot(n, n));
+    for (double &v : n) v /= nn;
+    rbsn::cross(n, r, s);
+    const double ss = std::sqrt(rbsn::dot(s, s));
+    for (double &v : s) v /= ss;
+    const double c[3] = {0.5 * h * n[0], 0.5 * h * n[1], 0.5 * h * n[2]};
+    const double xA[3] = {0, 0, 0}, xB0[3] = {h * n[0], h * n[1], h * n[2]};
+    const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, q0[4] = {1, 0, 0, 0};
+    double rec[REC_SIZE];
+    rbsn_make_record(A, c, n, s, a * a * a * b / 12, a * b * b * b / 12, 0.0, h, xA, xB0, I, I,
+                     q0, q0, rec);
+    // B moved by up to 2e-6 and turned by up to 1e-4 about an axis
+    const double dcrit = 2e-6;
+    const double xB[3] = {xB0[0] + dcrit * u(gen), xB0[1] + dcrit * u(gen),
+                          xB0[2] + dcrit * u(gen)};
+    double ax[3] = {u(gen), u(gen), u(gen)};
+    const double an = std::sqrt(rbsn::dot(ax, ax)), ang = 1e-4 * u(gen);
+    const double qB[4] = {std::cos(ang / 2), std::sin(ang / 2) * ax[0] / an,
+                          std::sin(ang / 2) * ax[1] / an, std::sin(ang / 2) * ax[2] / an};
+    double RB[9], F[3], TA[3], TB[3];
+    rbsn::quat_to_mat(qB, RB);
+    BondState st;
+    rbsn_bond(rec, E, 1.0, xA, xB, I, RB, q0, qB, F, TA, TB, &st);
+    FacetKinematics fk;
+    facet_kinematics(rec, xA, xB, I, RB, fk);
+    // the spring force is Fn n + Tl, Tl in the facet plane
+    for (int m = 0; m < 3; m++) EXPECT_NEAR(F[m], st.Fn * fk.nl[m] + st.Tl[m], 1e-12 * (std::fabs(st.Fn) + 1.0));
+    EXPECT_NEAR(rbsn::dot(st.Tl, fk.nl), 0.0, 1e-12 * (std::fabs(st.Fs) + std::fabs(st.Ft) + 1.0));
+    const double Fscale = 2.0 * p.c * A;
+    const double Ff[3] = {Fscale * u(gen), Fscale * u(gen), Fscale * u(gen)};
+    // in the facet frame
+    const double Fn = st.Fn + rbsn::dot(Ff, fk.nl), Fs = st.Fs + rbsn::dot(Ff, fk.sl),
+                 Ft = st.Ft + rbsn::dot(Ff, fk.tl);
+    const double iA = 1.0 / A, iA15 = iA / std::sqrt(A);
+    const int ref = fracture::check_fast(p, iA, iA15, Fn, Fs, Ft, st.Mn, st.Ms, st.Mt);
+    // as check_deferred makes it
+    const double fn = rbsn::dot(Ff, fk.nl);
+    double T[3];
+    for (int m = 0; m < 3; m++) T[m] = st.Tl[m] + Ff[m] - fn * fk.nl[m];
+    const int got = fracture::check_terms(p, iA, st.Fn + fn, rbsn::dot(T, T),
+                                          fracture::bend_term(iA15, st.Ms, st.Mt),
+                                          fracture::twist_term(iA15, st.Mn));
+    if (got != ref) {
+      const double s1 = fracture::disk_sigma_max(A, Fn, st.Ms, st.Mt) / p.sigma_t - 1.0;
+      const double s2 = fracture::disk_tau_max(A, Fs, Ft, st.Mn) /
+                            (p.c + (Fn < 0 ? -Fn / A * p.tanphi : 0.0)) - 1.0;
+      EXPECT_TRUE(std::fabs(s1) < 1e-12 || std::fabs(s2) < 1e-12) << k;
+    }
+    EXPECT_NEAR(rbsn::dot(T, T), Fs * Fs + Ft * Ft, 1e-12 * (Fs * Fs + Ft * Ft + Fscale * Fscale));
+    modes[ref]++;
+  }
+  EXPECT_GT(modes[BOND_INTACT], 500);
+  EXPECT_GT(modes[BOND_BROKEN_TENSION], 500);
+  EXPECT_GT(modes[BOND_BROKEN_SHEAR], 500);
+}

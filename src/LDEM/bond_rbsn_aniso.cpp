@@ -501,7 +501,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   if (fracture_on && defer_groupbit && neighbor->nbondlist > nbstate_max) {
     nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
     memory->destroy(bstate);
-    memory->create(bstate, nbstate_max, 9, "bond:bstate");
+    memory->create(bstate, nbstate_max, NBS, "bond:bstate");
   }
   // fix fictitious-stress: its sums in this loop (dynamics only; the fix does not act in
   // minimization)
@@ -557,17 +557,17 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
 
   double **facc = fs_acc, **ffacet = fs_facet;
   const int fbit = fs_groupbit;
-  constexpr int HALF_AREA = lsq::FACET_HALF_AREA;
+  constexpr int SIGN = lsq::FACET_SIGN, HN = lsq::FACET_HN;
 
   double F[3], TA[3], TB[3];
   for (int n = 0; n < nbondlist; n++) {
     const int type = bondlist[n][2];
     if (type <= 0) {
-      if (FICT == 2) ffacet[n][HALF_AREA] = -1.0;
+      if (FICT == 2) ffacet[n][SIGN] = 0.0;
       continue;
     }
     int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
+    const bool swapped = record::order_ends(tag, a, b);
     // force average of fix fictitious-stress: the spring kernel leaves the facet point and
     // normal of an intact bond where that fix reads them (the same values it would compute)
     double *fc = FICT == 2 ? ffacet[n] : nullptr;
@@ -585,10 +585,16 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
                           quat[b], F, TA, TB, &st, fc);
         if (breakable[type]) {
           if (mask[a] & mask[b] & defer_groupbit) {
+            // what check_deferred needs: the fictitious force changes Fn and the shear
+            // force, not the moments, so those enter as their criterion terms, and the
+            // spring's shear force in the lab frame spares it the facet frame
             double *bs = bstate[n];
-            bs[0] = st.dn; bs[1] = st.ds; bs[2] = st.dt;
-            bs[3] = st.Fn; bs[4] = st.Fs; bs[5] = st.Ft;
-            bs[6] = st.Mn; bs[7] = st.Ms; bs[8] = st.Mt;
+            bs[BS_DN] = st.dn; bs[BS_DN + 1] = st.ds; bs[BS_DN + 2] = st.dt;
+            bs[BS_FN] = st.Fn;
+            for (int k = 0; k < 3; k++) bs[BS_T + k] = st.Tl[k];
+            bs[BS_IA] = rec[REC_IA];
+            bs[BS_BEND] = fracture::bend_term(rec[REC_IA15], st.Ms, st.Mt);
+            bs[BS_TWIST] = fracture::twist_term(rec[REC_IA15], st.Mn);
           } else {
             const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
                                                   st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
@@ -630,19 +636,24 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     } else if (FICT) {
       const double *rec = bondstore[n];
       if (!(mask[a] & mask[b] & fbit)) {
-        if (FICT == 2) fc[HALF_AREA] = -1.0;
+        if (FICT == 2) fc[SIGN] = 0.0;
       } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
         // broken facets leave the estimate; counted for its conditioning test
         if (NEWTON || a < nlocal) facc[a][lsq::ACC_BROKEN] += 1.0;
         if (NEWTON || b < nlocal) facc[b][lsq::ACC_BROKEN] += 1.0;
-        if (FICT == 2) fc[HALF_AREA] = -1.0;
+        if (FICT == 2) fc[SIGN] = 0.0;
       } else {
         lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b],
                         (NEWTON || a < nlocal) ? facc[a] : nullptr,
                         (NEWTON || b < nlocal) ? facc[b] : nullptr);
         // (point and normal from rbsn_bond above: the bond is intact, so the spring
         // kernel computed it, and a rupture in this step would have made it a contact)
-        if (FICT == 2) fc[HALF_AREA] = 0.5 * rec[REC_AREA];
+        if (FICT == 2) {
+          // the area vector from the bond list's first grain: the force pass needs no IDs
+          const double sg = swapped ? -1.0 : 1.0, ha = sg * 0.5 * rec[REC_AREA];
+          for (int k = 0; k < 3; k++) fc[HN + k] *= ha;
+          fc[SIGN] = sg;
+        }
       }
     }
   }
@@ -692,27 +703,26 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
 }
 
 /* ----------------------------------------------------------------------
-   called by fix fictitious-stress with its facet force on A (lab frame) for
-   the intact breakable bonds it acts on; the spring state is from eval()
+   check_deferred (inline, bond_rbsn_aniso.h) is called by fix
+   fictitious-stress with its facet force on A (lab frame) for the intact
+   breakable bonds it acts on; the spring state is from eval().  Its
+   out-of-line parts:
 ------------------------------------------------------------------------- */
 
-int BondRBSNAniso::check_deferred(int n, int a, int b, const double *Ff)
+void BondRBSNAniso::facet_normal(int n, int a, double *nl) const
 {
-  const int type = neighbor->bondlist[n][2];
-  if (!breakable[type]) return BOND_INTACT;
+  rbsn::matvec(rotmat[a], fix_bond_history->bondstore[n] + REC_N, nl);
+}
+
+void BondRBSNAniso::break_deferred(int n, int a, int b, int mode, double Fn, const double *T,
+                                   const double *nl)
+{
+  // the shear force in the facet frame, for the contact's history
   const double *rec = fix_bond_history->bondstore[n];
-  // the facet frame only (what facet_kinematics computes first), to project Ff
-  double nl[3], sl[3], tl[3];
-  rbsn::matvec(rotmat[a], rec + REC_N, nl);
+  double sl[3], tl[3];
   rbsn::matvec(rotmat[a], rec + REC_S, sl);
   rbsn::cross(nl, sl, tl);
-  const double *bs = bstate[n];
-  const double Fn = bs[3] + rbsn::dot(Ff, nl), Fs = bs[4] + rbsn::dot(Ff, sl),
-               Ft = bs[5] + rbsn::dot(Ff, tl);
-  const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15], Fn, Fs, Ft,
-                                        bs[6], bs[7], bs[8]);
-  if (mode != BOND_INTACT) break_bond(n, a, b, mode, bs, Fn, Fs, Ft);
-  return mode;
+  break_bond(n, a, b, mode, bstate[n] + BS_DN, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
 }
 
 /* ----------------------------------------------------------------------

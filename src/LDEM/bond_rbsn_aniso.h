@@ -21,6 +21,7 @@ BondStyle(rbsn/aniso,BondRBSNAniso);
 
 #include "bond.h"
 #include "ldem_fracture.h"
+#include "neighbor.h"
 
 namespace LAMMPS_NS {
 
@@ -54,13 +55,40 @@ class BondRBSNAniso : public Bond {
   // fracture of bonds that also carry a fictitious force is decided by that
   // fix on the total facet force: it sets this group bit in its init()
   int defer_groupbit;
-  // spring state of the deferred bonds of this step, by bond-list index:
-  // dn ds dt Fn Fs Ft Mn Ms Mt (facet frame)
+  // spring state of the deferred bonds of this step, by bond-list index: the displacement
+  // jump (3, facet frame, for the contact's history at rupture), the spring's normal force,
+  // its shear force (3, lab frame), 1/A, and the criteria's moment terms
+  // (LDEM::fracture::bend_term, twist_term): what the check on the total force needs
+  // without the facet frame
+  static constexpr int BS_DN = 0, BS_FN = 3, BS_T = 4, BS_IA = 7, BS_BEND = 8, BS_TWIST = 9,
+                       NBS = 10;
   double **bstate;
   // rupture check of bond-list entry n (a: smaller ID) on the spring force
-  // plus Ffict, the fictitious facet force on a (lab frame); returns the
-  // mode of failure, 0 if the bond holds
-  int check_deferred(int n, int a, int b, const double *Ffict);
+  // plus Ffict, the fictitious facet force on a (lab frame); hn: A n / 2 of a's facet
+  // (lab frame) where the caller has it, else nullptr; returns the mode of failure, 0
+  // if the bond holds.  Inline: fix fictitious-stress calls it for every intact bond.
+  inline int check_deferred(int n, int a, int b, const double *Ff, const double *hn = nullptr)
+  {
+    const int type = neighbor->bondlist[n][2];
+    if (!breakable[type]) return LDEM::BOND_INTACT;
+    const double *bs = bstate[n];
+    // A's facet normal (lab): from the caller's area vector, else from the record
+    double nl[3];
+    if (hn) {
+      const double s = 2.0 * bs[BS_IA];
+      for (int k = 0; k < 3; k++) nl[k] = s * hn[k];
+    } else
+      facet_normal(n, a, nl);
+    // total normal force and shear force (lab frame): the spring's plus Ff's
+    const double fn = Ff[0] * nl[0] + Ff[1] * nl[1] + Ff[2] * nl[2], Fn = bs[BS_FN] + fn;
+    double T[3];
+    for (int k = 0; k < 3; k++) T[k] = bs[BS_T + k] + Ff[k] - fn * nl[k];
+    const int mode = LDEM::fracture::check_terms(strength[type], bs[BS_IA], Fn,
+                                                 T[0] * T[0] + T[1] * T[1] + T[2] * T[2],
+                                                 bs[BS_BEND], bs[BS_TWIST]);
+    if (mode != LDEM::BOND_INTACT) break_deferred(n, a, b, mode, Fn, T, nl);
+    return mode;
+  }
   // fix fictitious-stress, set in its init(): the force loop also makes that fix's sums
   // (least-squares sums and facet data, or the symmetric form's first pass), so that the
   // fix need not loop over the bonds again for them.  nullptr: no such fix (reset in init_style)
@@ -97,6 +125,10 @@ class BondRBSNAniso : public Bond {
   int nbstate_max;
 
   void allocate();
+  // check_deferred's out-of-line parts: A's lab normal from the record; a rupture
+  void facet_normal(int n, int a, double *nl) const;
+  void break_deferred(int n, int a, int b, int mode, double Fn, const double *T,
+                      const double *nl);
   void break_bond(int n, int a, int b, int mode, const double *st, double Fn, double Fs,
                   double Ft);
   void store_records();

@@ -676,7 +676,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (!(atom->mask[i] & groupbit)) continue;
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
-    const double *S = acc[i], *Mi = minv[i];
+    const double *S = acc[i], *Mi = minv[i], *R = rot[i];
     if (Mi[MI_OK] == 0.0) {
       skipped++;
       continue;
@@ -686,7 +686,6 @@ void FixFictitiousStress::compute_strain_and_stress()
     ti_stress(C, avec->axis[i], e, E_R, s);
     for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * s[k];
     // to the lab frame: R s R^T
-    const double *R = rot[i];
     double sl[9];
     rbsn::rotate_tensor(R, s, sl);
     to_voigt(sl, sf[i]);
@@ -1218,36 +1217,43 @@ void FixFictitiousStress::apply_forces()
   const int nlocal = atom->nlocal;
   double F[3], pm[3], l[3], c[3];
 
-  // force average after a fused tally: the bond loop left the facet point, normal and
-  // half area of every bond this fix acts on (half area -1: not one of them), so that this pass reads
-  // neither the records nor the rotations
+  // force average after a fused tally: the bond loop left the facet point and area vector
+  // of every bond this fix acts on (sign 0: not one of them), oriented from the bond
+  // list's first grain, so that this pass reads neither the records, nor the rotations,
+  // nor the IDs (F is the force on a, whichever end of the record a is)
   double **facet = (MODE == FORCE_AVERAGE && fused_facets) ? facets : nullptr;
   fused_facets = 0;
   for (int n = 0; n < nbondlist; n++) {
     int a = bondlist[n][0], b = bondlist[n][1];
     if (facet) {
       const double *fc = facet[n];
-      const double half_area = fc[lsq::FACET_HALF_AREA];
-      if (half_area < 0.0) continue;
-      record::order_ends(tag, a, b);
-      const double *nl = fc + lsq::FACET_N, *Sa = sf[a], *Sb = sf[b];
+      const double sg = fc[lsq::FACET_SIGN];
+      if (sg == 0.0) continue;
+      const double *hn = fc + lsq::FACET_HN, *Sa = sf[a], *Sb = sf[b];
       for (int k = 0; k < 3; k++) pm[k] = fc[lsq::FACET_P + k];
-      const double fa[3] = {Sa[0] * nl[0] + Sa[3] * nl[1] + Sa[4] * nl[2],
-                            Sa[3] * nl[0] + Sa[1] * nl[1] + Sa[5] * nl[2],
-                            Sa[4] * nl[0] + Sa[5] * nl[1] + Sa[2] * nl[2]};
-      const double fb[3] = {Sb[0] * nl[0] + Sb[3] * nl[1] + Sb[4] * nl[2],
-                            Sb[3] * nl[0] + Sb[1] * nl[1] + Sb[5] * nl[2],
-                            Sb[4] * nl[0] + Sb[5] * nl[1] + Sb[2] * nl[2]};
-      for (int k = 0; k < 3; k++) F[k] = half_area * (fa[k] + fb[k]);
+      const double S[6] = {Sa[0] + Sb[0], Sa[1] + Sb[1], Sa[2] + Sb[2],
+                           Sa[3] + Sb[3], Sa[4] + Sb[4], Sa[5] + Sb[5]};
+      F[0] = S[0] * hn[0] + S[3] * hn[1] + S[4] * hn[2];
+      F[1] = S[3] * hn[0] + S[1] * hn[1] + S[5] * hn[2];
+      F[2] = S[4] * hn[0] + S[5] * hn[1] + S[2] * hn[2];
+      // rupture on the total facet force (on A: the record's first end); a failed facet
+      // gets no fictitious force
+      if (FRAC) {
+        const double FA[3] = {sg * F[0], sg * F[1], sg * F[2]};
+        const double hA[3] = {sg * hn[0], sg * hn[1], sg * hn[2]};
+        if (sg > 0.0 ? bond->check_deferred(n, a, b, FA, hA) != BOND_INTACT
+                     : bond->check_deferred(n, b, a, FA, hA) != BOND_INTACT)
+          continue;
+      }
     } else {
       if (bondlist[n][2] <= 0) continue;
       if (!(mask[a] & mask[b] & groupbit)) continue;
       if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
       record::order_ends(tag, a, b);
       facet_force<MODE>(n, a, b, F, pm);
+      // rupture on the total facet force; a failed facet gets no fictitious force
+      if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     }
-    // rupture on the total facet force; a failed facet gets no fictitious force
-    if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     if (NEWTON || a < nlocal) {
       for (int k = 0; k < 3; k++) {
         f[a][k] += F[k];

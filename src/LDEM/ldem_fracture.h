@@ -68,16 +68,34 @@ namespace fracture {
   /* The same criteria without square roots or divisions, for the bond loop:
      iA = 1/A, iA15 = 1/A^1.5 (stored in the bond record).  Each criterion
      "a |u| + b >= s" is tested as "r = s - b <= 0 or a^2 u^2 >= r^2". */
+  /* The moment terms of the two criteria, which fix fictitious-stress does not change:
+     bend = (4 sqrt(pi) / A^1.5)^2 (Ms^2 + Mt^2), the square of the peak bending stress,
+     twist = 2 sqrt(pi) |Mn| / A^1.5, the peak torsional stress. */
+  inline double bend_term(double iA15, double Ms, double Mt)
+  {
+    const double kI = 4.0 * SQRT_PI * iA15;
+    return kI * kI * (Ms * Ms + Mt * Mt);
+  }
+  inline double twist_term(double iA15, double Mn) { return 2.0 * SQRT_PI * std::fabs(Mn) * iA15; }
+
+  // the criteria from the normal force Fn, the squared shear force Fst2 = Fs^2 + Ft^2
+  // and the two moment terms
+  inline int check_terms(const FractureParams &p, double iA, double Fn, double Fst2, double bend,
+                         double twist)
+  {
+    const double r1 = p.sigma_t - Fn * iA;
+    if (r1 <= 0.0 || bend >= r1 * r1) return BOND_BROKEN_TENSION;
+    const double strength = p.c + (Fn < 0.0 ? -Fn * iA * p.tanphi : 0.0);
+    const double r2 = strength - twist;
+    if (r2 <= 0.0 || Fst2 * iA * iA >= r2 * r2) return BOND_BROKEN_SHEAR;
+    return BOND_INTACT;
+  }
+
   inline int check_fast(const FractureParams &p, double iA, double iA15, double Fn, double Fs,
                         double Ft, double Mn, double Ms, double Mt)
   {
-    const double kI = 4.0 * SQRT_PI * iA15;
-    const double r1 = p.sigma_t - Fn * iA;
-    if (r1 <= 0.0 || kI * kI * (Ms * Ms + Mt * Mt) >= r1 * r1) return BOND_BROKEN_TENSION;
-    const double strength = p.c + (Fn < 0.0 ? -Fn * iA * p.tanphi : 0.0);
-    const double r2 = strength - 2.0 * SQRT_PI * std::fabs(Mn) * iA15;
-    if (r2 <= 0.0 || (Fs * Fs + Ft * Ft) * iA * iA >= r2 * r2) return BOND_BROKEN_SHEAR;
-    return BOND_INTACT;
+    return check_terms(p, iA, Fn, Fs * Fs + Ft * Ft, bend_term(iA15, Ms, Mt),
+                       twist_term(iA15, Mn));
   }
 
   // scale the shear force (Ts, Tt) back to the Coulomb limit Tmax if it exceeds it

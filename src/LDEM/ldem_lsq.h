@@ -144,8 +144,11 @@ namespace sym {
 }    // namespace sym
 
 // the point and normal of the facet force (force average): the midpoint of the two
-// grains' images of the facet centroid, and A's facet normal (lab frame)
-static constexpr int FACET_P = 0, FACET_N = 3, FACET_HALF_AREA = 6, NFACET = 7;
+// grains' images of the facet centroid, and A's facet normal (lab frame).  The bond loop
+// keeps them per bond for the force pass as the point (FACET_P), the area vector A n / 2
+// oriented from the bond list's first grain (FACET_HN), and FACET_SIGN: +1 where that grain
+// is A (the smaller ID), -1 where it is B, 0 where the fix does not act on the bond
+static constexpr int FACET_P = 0, FACET_HN = 3, FACET_SIGN = 6, NFACET = 7;
 inline void facet_point_normal(const double *rec, const double *xa, const double *xb,
                                const double *Ra, const double *Rb, double *pm, double *nl)
 {

@@ -276,6 +276,7 @@ struct BondState {
   double thn, ths, tht;    // relative rotation, facet frame
   double Fn, Fs, Ft;       // spring force on A, facet frame (tension positive)
   double Mn, Ms, Mt;       // spring moment on A, facet frame
+  double Tl[3];            // spring shear force on A, lab frame: Fs s + Ft t
 };
 
 /* Forces and torques of one RBSN bond.
@@ -327,7 +328,8 @@ inline double rbsn_bond(const double *rec, double E, double alpha, const double 
   facet_torques(fk, F, M, TA, TB);
 
   if (state) {
-    *state = {dn, ds, dt, thn, ths, tht, Fn, Fs, Ft, Mn, Ms, Mt};
+    *state = {dn, ds, dt, thn, ths, tht, Fn, Fs, Ft, Mn, Ms, Mt,
+              {Fs * sl[0] + Ft * tl[0], Fs * sl[1] + Ft * tl[1], Fs * sl[2] + Ft * tl[2]}};
   }
   return 0.5 * (Fn * dn + Fs * ds + Ft * dt + Mn * thn + Ms * ths + Mt * tht);
 }

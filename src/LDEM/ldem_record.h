@@ -47,9 +47,14 @@ namespace record {
   enum End { END_A = 0, END_B = 1 };
 
   // order the two local indices of a bond so that a is end A (smaller ID)
-  template <typename T> inline void order_ends(const T *tag, int &a, int &b)
+  // returns whether the two were swapped
+  template <typename T> inline bool order_ends(const T *tag, int &a, int &b)
   {
-    if (tag[a] > tag[b]) std::swap(a, b);
+    if (tag[a] > tag[b]) {
+      std::swap(a, b);
+      return true;
+    }
+    return false;
   }
 
   // which end of a bond between grains with IDs `self` and `other` is `self`
