@@ -17,13 +17,18 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 RUN_UCS = os.path.join(ROOT, "examples", "asan_ucs", "run_ucs.py")
 
 # (label, in.asan_ucs variables): the first is the reference
+FOLLOW = [("dtmode", "follow"), ("dtfac", "0.8")]
 SETTINGS = [
-    ("bound 0.5 / 0.3: 0.5 x intact estimate, then 0.3 x all-contact bound (the earlier default)",
-     [("dtmode", "bound"), ("dtfac", "0.5"), ("dtfac_frac", "0.3")]),
-    ("bound 0.8 / 0.5", [("dtmode", "bound"), ("dtfac", "0.8"), ("dtfac_frac", "0.5")]),
-    ("follow 0.8 / 0.25: fix grain/timestep, 0.8 x present state, 0.25 x once bonds broke (the default)",
-     [("dtmode", "follow"), ("dtfac", "0.8"), ("dtfac_frac", "0.25")]),
-    ("follow 0.8 / 0.5", [("dtmode", "follow"), ("dtfac", "0.8"), ("dtfac_frac", "0.5")]),
+    ("follow 0.8 / 0.25, one speed: fix grain/timestep, 0.8 x present state, 0.25 x once bonds "
+     "broke, platens at vplaten throughout (the default until 2026-12-20)",
+     FOLLOW + [("dtfac_frac", "0.25"), ("vfast", "1")]),
+    ("follow 0.8 / 0.25, elastic loading at 4 x vplaten",
+     FOLLOW + [("dtfac_frac", "0.25"), ("vfast", "4")]),
+    ("follow 0.8 / 0.5, one speed", FOLLOW + [("dtfac_frac", "0.5"), ("vfast", "1")]),
+    ("follow 0.8 / 0.5, elastic loading at 4 x vplaten (the default)",
+     FOLLOW + [("dtfac_frac", "0.5"), ("vfast", "4")]),
+    ("follow 0.8 / 0.5, elastic loading at 8 x vplaten",
+     FOLLOW + [("dtfac_frac", "0.5"), ("vfast", "8")]),
 ]
 
 

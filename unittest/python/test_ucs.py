@@ -92,7 +92,8 @@ def test_the_platens_carry_no_shear_force(sweep):
 
 
 def test_no_grain_escapes(sweep):
-    """Until the first bond breaks every grain moves slower than 10x the platen speed.  A
+    """Until the first bond breaks every grain moves slower than 10x the platen speed (the
+    example loads at 4x until then, -var vfast 4, and the grains follow at 3.9x).  A
     rupture releases its elastic energy dynamically: the grains near it then reach the
     rebound velocity sigma / (rho c) of the released stress (about 14 m/s at 170 MPa);
     none moves faster than twice that of the peak stress, and none leaves the specimen
