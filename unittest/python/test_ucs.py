@@ -104,6 +104,18 @@ def test_no_grain_escapes(sweep):
         assert r["escaped"] == 0, beta
 
 
+def test_fast_elastic_loading_leaves_the_peak(sweep, tmp_path):
+    """The example loads at 4x the platen speed until the first bond breaks (-var vfast 4),
+    then at the platen speed: the same peak and modulus as loading at one speed throughout
+    (seed 1, 45 degrees: 112.27 against 112.26 MPa, E 47.41 against 47.43 GPa).  Loading the
+    whole run at 4x raises the peak by 1.5 %."""
+    one = drive(tmp_path, "--beta", 45, "--var", "vfast", "1")
+    assert one[45]["UCS"] == pytest.approx(sweep[45]["UCS"], rel=0.005)
+    assert one[45]["E"] == pytest.approx(sweep[45]["E"], rel=0.005)
+    # the fast part is shorter: the run takes fewer steps
+    assert sweep[45]["steps"] < 0.6 * one[45]["steps"]
+
+
 def test_one_vs_two_ranks(sweep, tmp_path):
     two = drive(tmp_path, "--beta", 45, "--np", 2, "--jobs", 2)
     assert two[45]["UCS"] == pytest.approx(sweep[45]["UCS"], rel=0.03)
