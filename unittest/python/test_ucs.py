@@ -123,3 +123,15 @@ def test_one_vs_two_ranks(sweep, tmp_path):
     assert two[45]["split_shear"] > 10
     # every grain is still there: the atom count is the initial one plus the splits
     assert two[45]["grains_end"] == 1000 + two[45]["split_tension"] + two[45]["split_shear"]
+
+
+@pytest.mark.parametrize("vfast", ["0", "0.5"])
+def test_bad_vfast_stops_with_a_message(tmp_path, vfast):
+    """-var vfast below 1 would load the elastic part slower than the rest, and 0 would
+    divide by zero at the switch: the script stops before reading any data."""
+    env = dict(os.environ, LD_LIBRARY_PATH=BUILD)
+    proc = subprocess.run([os.path.join(BUILD, "lmp"), "-in", os.path.join(ROOT, "examples",
+                           "asan_ucs", "in.asan_ucs"), "-var", "vfast", vfast, "-log", "none"],
+                          cwd=tmp_path, capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode != 0
+    assert "vfast must be at least 1" in proc.stdout and f"not {vfast}" in proc.stdout
