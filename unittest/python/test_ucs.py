@@ -105,7 +105,8 @@ def test_no_grain_escapes(sweep):
 
 
 def test_fast_elastic_loading_leaves_the_peak(sweep, tmp_path):
-    """The example loads at 4x the platen speed until the first bond breaks (-var vfast 4),
+    """The example loads at 4x the platen speed until the first bond breaks or grain splits
+    (-var vfast 4),
     then at the platen speed: the same peak and modulus as loading at one speed throughout
     (seed 1, 45 degrees: 112.27 against 112.26 MPa, E 47.41 against 47.43 GPa).  Loading the
     whole run at 4x raises the peak by 1.5 %."""
