@@ -258,8 +258,10 @@ TEST(Fracture, CheckOnTheTotalForceNeedsNoFacetFrame)
     FacetKinematics fk;
     facet_kinematics(rec, xA, xB, I, RB, fk);
     // the spring force is Fn n + Tl, Tl in the facet plane
-    for (int m = 0; m < 3; m++) EXPECT_NEAR(F[m], st.Fn * fk.nl[m] + st.Tl[m], 1e-12 * (std::fabs(st.Fn) + 1.0));
-    EXPECT_NEAR(rbsn::dot(st.Tl, fk.nl), 0.0, 1e-12 * (std::fabs(st.Fs) + std::fabs(st.Ft) + 1.0));
+    for (int m = 0; m < 3; m++)
+      EXPECT_NEAR(F[m], st.Fn * fk.nl[m] + st.Tl[m], 1e-12 * (std::fabs(st.Fn) + 1.0));
+    EXPECT_NEAR(rbsn::dot(st.Tl, fk.nl), 0.0,
+                1e-12 * (std::fabs(st.Fs) + std::fabs(st.Ft) + 1.0));
     const double Fscale = 2.0 * p.c * A;
     const double Ff[3] = {Fscale * u(gen), Fscale * u(gen), Fscale * u(gen)};
     // in the facet frame
@@ -268,12 +270,11 @@ TEST(Fracture, CheckOnTheTotalForceNeedsNoFacetFrame)
     const double iA = 1.0 / A, iA15 = iA / std::sqrt(A);
     const int ref = fracture::check_fast(p, iA, iA15, Fn, Fs, Ft, st.Mn, st.Ms, st.Mt);
     // as check_deferred makes it
-    const double fn = rbsn::dot(Ff, fk.nl);
-    double T[3];
-    for (int m = 0; m < 3; m++) T[m] = st.Tl[m] + Ff[m] - fn * fk.nl[m];
-    const int got = fracture::check_terms(p, iA, st.Fn + fn, rbsn::dot(T, T),
+    double Fn_tot, T[3];
+    const int got = fracture::check_total(p, iA, st.Fn, st.Tl,
                                           fracture::bend_term(iA15, st.Ms, st.Mt),
-                                          fracture::twist_term(iA15, st.Mn));
+                                          fracture::twist_term(iA15, st.Mn), Ff, fk.nl, Fn_tot, T);
+    EXPECT_NEAR(Fn_tot, Fn, 1e-12 * (std::fabs(Fn) + Fscale));
     if (got != ref) {
       const double s1 = fracture::disk_sigma_max(A, Fn, st.Ms, st.Mt) / p.sigma_t - 1.0;
       const double s2 = fracture::disk_tau_max(A, Fs, Ft, st.Mn) /

@@ -80,12 +80,10 @@ class BondRBSNAniso : public Bond {
     } else
       facet_normal(n, a, nl);
     // total normal force and shear force (lab frame): the spring's plus Ff's
-    const double fn = Ff[0] * nl[0] + Ff[1] * nl[1] + Ff[2] * nl[2], Fn = bs[BS_FN] + fn;
-    double T[3];
-    for (int k = 0; k < 3; k++) T[k] = bs[BS_T + k] + Ff[k] - fn * nl[k];
-    const int mode = LDEM::fracture::check_terms(strength[type], bs[BS_IA], Fn,
-                                                 T[0] * T[0] + T[1] * T[1] + T[2] * T[2],
-                                                 bs[BS_BEND], bs[BS_TWIST]);
+    double Fn, T[3];
+    const int mode = LDEM::fracture::check_total(strength[type], bs[BS_IA], bs[BS_FN],
+                                                 bs + BS_T, bs[BS_BEND], bs[BS_TWIST], Ff, nl,
+                                                 Fn, T);
     if (mode != LDEM::BOND_INTACT) break_deferred(n, a, b, mode, Fn, T, nl);
     return mode;
   }

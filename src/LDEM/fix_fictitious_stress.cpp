@@ -676,7 +676,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (!(atom->mask[i] & groupbit)) continue;
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
-    const double *S = acc[i], *Mi = minv[i], *R = rot[i];
+    const double *S = acc[i], *Mi = minv[i];
     if (Mi[MI_OK] == 0.0) {
       skipped++;
       continue;
@@ -686,6 +686,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     ti_stress(C, avec->axis[i], e, E_R, s);
     for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * s[k];
     // to the lab frame: R s R^T
+    const double *R = rot[i];
     double sl[9];
     rbsn::rotate_tensor(R, s, sl);
     to_voigt(sl, sf[i]);

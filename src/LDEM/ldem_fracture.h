@@ -98,6 +98,21 @@ namespace fracture {
                        twist_term(iA15, Mn));
   }
 
+  /* The criteria on a spring force plus a facet force Ff (lab frame; fix
+     fictitious-stress), from what the bond loop keeps of the spring: its normal
+     force Fn_s, its shear force T_s (lab frame), the two moment terms; nl: the
+     facet normal (lab).  Writes the total normal force Fn and shear force T (lab):
+     only Ff's normal part needs projecting, so no facet frame is needed. */
+  inline int check_total(const FractureParams &p, double iA, double Fn_s, const double *T_s,
+                         double bend, double twist, const double *Ff, const double *nl,
+                         double &Fn, double *T)
+  {
+    const double fn = Ff[0] * nl[0] + Ff[1] * nl[1] + Ff[2] * nl[2];
+    Fn = Fn_s + fn;
+    for (int k = 0; k < 3; k++) T[k] = T_s[k] + Ff[k] - fn * nl[k];
+    return check_terms(p, iA, Fn, T[0] * T[0] + T[1] * T[1] + T[2] * T[2], bend, twist);
+  }
+
   // scale the shear force (Ts, Tt) back to the Coulomb limit Tmax if it exceeds it
   inline void coulomb_cap(double Tmax, double &Ts, double &Tt)
   {
