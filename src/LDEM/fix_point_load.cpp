@@ -1,6 +1,7 @@
 /* ----------------------------------------------------------------------
    LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
-   fix point/load: a force at a material point of a grain (force + torque).
+   fix point/load: a force at a material point of a grain (force + torque),
+   or a uniform pressure on a circular pad shared by the grains under it.
 ------------------------------------------------------------------------- */
 
 #include "fix_point_load.h"
@@ -10,28 +11,56 @@
 #include "comm.h"
 #include "error.h"
 #include "group.h"
+#include "math_const.h"
+#include "memory.h"
 #include "update.h"
 
 #include "ldem_polyhedron.h"
 
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 /* ----------------------------------------------------------------------
-   fix ID group point/load x y z fx fy fz
+   fix ID group point/load x y z fx fy fz [radius R] [points N]
 ------------------------------------------------------------------------- */
 
 FixPointLoad::FixPointLoad(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), grain(0), depth(0.0), now_flag(0), avec(nullptr)
+    Fix(_lmp, narg, arg), radius(0.0), npoints(1), nload(0), tags(nullptr), share(nullptr),
+    arm(nullptr), depth(0.0), now_flag(0), avec(nullptr)
 {
-  if (narg != 9) utils::missing_cmd_args(FLERR, "fix point/load x y z fx fy fz", error);
+  if (narg < 9) utils::missing_cmd_args(FLERR, "fix point/load x y z fx fy fz", error);
   for (int k = 0; k < 3; k++) {
     point[k] = utils::numeric(FLERR, arg[3 + k], false, lmp);
     force[k] = utils::numeric(FLERR, arg[6 + k], false, lmp);
-    pbody[k] = 0.0;
+  }
+  int npoints_given = 0;
+  for (int iarg = 9; iarg < narg; iarg += 2) {
+    if (iarg + 1 >= narg)
+      utils::missing_cmd_args(FLERR, fmt::format("fix point/load {}", arg[iarg]), error);
+    if (strcmp(arg[iarg], "radius") == 0) {
+      radius = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(radius > 0.0))
+        error->all(FLERR, "Fix point/load radius must be > 0 (the pad's radius), not {}",
+                   arg[iarg + 1]);
+    } else if (strcmp(arg[iarg], "points") == 0) {
+      npoints_given = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (npoints_given < 1 || npoints_given > 1000000)
+        error->all(FLERR, "Fix point/load points must be 1 ... 1000000, not {}", arg[iarg + 1]);
+    } else
+      error->all(FLERR, "Unknown fix point/load keyword {} (radius, points)", arg[iarg]);
+  }
+  if (npoints_given && radius == 0.0)
+    error->all(FLERR, "Fix point/load points needs radius (the points cover a pad)");
+  if (radius > 0.0) {
+    npoints = npoints_given ? npoints_given : 256;
+    if (force[0] == 0.0 && force[1] == 0.0 && force[2] == 0.0)
+      error->all(FLERR, "Fix point/load radius needs a non-zero force (the pad lies normal "
+                 "to it)");
   }
   scalar_flag = 1;
   global_freq = 1;
@@ -44,6 +73,13 @@ FixPointLoad::FixPointLoad(LAMMPS *_lmp, int narg, char **arg) :
   dynamic_group_allow = 0;
   respa_level_support = 0;
   for (int k = 0; k < 4; k++) now[k] = 0.0;
+}
+
+FixPointLoad::~FixPointLoad()
+{
+  memory->destroy(tags);
+  memory->destroy(share);
+  memory->destroy(arm);
 }
 
 int FixPointLoad::setmask()
@@ -59,59 +95,149 @@ void FixPointLoad::init()
     error->all(FLERR, "Fix point/load requires an atom map (atom_modify map array or hash)");
 }
 
+void FixPointLoad::allocate(int n)
+{
+  memory->destroy(tags);
+  memory->destroy(share);
+  memory->destroy(arm);
+  nload = n;
+  memory->create(tags, n, "point/load:tags");
+  memory->create(share, n, "point/load:share");
+  memory->create(arm, n, 3, "point/load:arm");
+}
+
 /* ----------------------------------------------------------------------
-   the grain of the group that holds the point: the largest signed distance
-   of the point inside its polyhedron (0 on its surface); ties go to the
-   smaller ID.  Done once, at the first setup (and kept in restart files).
+   the loaded grains.  The quadrature points: the point itself, or npoints
+   points of equal weight covering the pad (the disc of the given radius
+   about the point, normal to the force) evenly, a Vogel sunflower (point k
+   at radius R sqrt((k + 1/2)/n), turned by the golden angle) shifted so that
+   its mean is the centre: the resultant of the shares acts on the centre.
+   Each point belongs to the grain of the group that holds it: the largest
+   signed distance of the point inside the grain's polyhedron (0 on its
+   surface); ties go to the smaller ID.  A grain's share is the fraction of
+   the points it holds, applied at their centroid (the resultant of their
+   forces), stored in its body frame.  Done once, at the first setup.
 ------------------------------------------------------------------------- */
 
-void FixPointLoad::choose_grain()
+void FixPointLoad::choose_grains()
 {
+  const int n = npoints;
+  std::vector<LDEM::Vec3> q(n, LDEM::Vec3(point[0], point[1], point[2]));
+  if (radius > 0.0) {
+    const LDEM::Vec3 e3 = LDEM::Vec3(force[0], force[1], force[2]).normalized();
+    const LDEM::Vec3 a = std::fabs(e3[0]) < 0.9 ? LDEM::Vec3(1, 0, 0) : LDEM::Vec3(0, 1, 0);
+    const LDEM::Vec3 e1 = (a - a.dot(e3) * e3).normalized();
+    const LDEM::Vec3 e2 = e1.cross(e3);    // (e1, e2) = (x, y) for a downward force
+    const double golden = MathConst::MY_PI * (3.0 - sqrt(5.0));
+    LDEM::Vec3 mean = LDEM::Vec3::Zero();
+    std::vector<LDEM::Vec3> off(n);
+    for (int k = 0; k < n; k++) {
+      const double r = radius * sqrt((k + 0.5) / n), phi = k * golden;
+      off[k] = r * cos(phi) * e1 + r * sin(phi) * e2;
+      mean += off[k] / n;
+    }
+    for (int k = 0; k < n; k++) q[k] += off[k] - mean;
+  }
+
   const int nlocal = atom->nlocal;
   double **x = atom->x;
-  double best = -INFINITY, size = 0.0;
-  tagint besttag = 0;
+  std::vector<double> best(n, -INFINITY), gbest(n);
+  std::vector<tagint> btag(n, 0), mine(n), gtag(n);
+  double size = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
+    const LDEM::ConvexPolyhedron &poly = avec->shape[i].poly;
+    size = std::max(size, cbrt(avec->volume[i]));
+    const LDEM::Vec3 xi(x[i][0], x[i][1], x[i][2]);
+    const double reach = poly.max_distance(LDEM::Vec3::Zero());
     const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 pb =
-        R.transpose() * LDEM::Vec3(point[0] - x[i][0], point[1] - x[i][1], point[2] - x[i][2]);
-    const double d = avec->shape[i].poly.inscribed_radius(pb);
-    if (d > best || (d == best && atom->tag[i] < besttag)) {
-      best = d;
-      besttag = atom->tag[i];
-      size = cbrt(avec->volume[i]);
+    for (int k = 0; k < n; k++) {
+      const LDEM::Vec3 dx = q[k] - xi;
+      // a point farther from the centroid than every vertex is outside the grain
+      if (dx.norm() > reach * (1.0 + 1e-9)) continue;
+      const double d = poly.inscribed_radius(R.transpose() * dx);
+      if (d > best[k] || (d == best[k] && atom->tag[i] < btag[k])) {
+        best[k] = d;
+        btag[k] = atom->tag[i];
+      }
     }
   }
-  double gbest;
-  MPI_Allreduce(&best, &gbest, 1, MPI_DOUBLE, MPI_MAX, world);
-  tagint mine = (best == gbest && besttag > 0) ? besttag : MAXTAGINT, gtag;
-  MPI_Allreduce(&mine, &gtag, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  MPI_Allreduce(best.data(), gbest.data(), n, MPI_DOUBLE, MPI_MAX, world);
+  for (int k = 0; k < n; k++) mine[k] = (best[k] == gbest[k] && btag[k] > 0) ? btag[k] : MAXTAGINT;
+  MPI_Allreduce(mine.data(), gtag.data(), n, MPI_LMP_TAGINT, MPI_MIN, world);
   double gsize;
   MPI_Allreduce(&size, &gsize, 1, MPI_DOUBLE, MPI_MAX, world);
-  if (gtag == MAXTAGINT || !(gbest > -1e-9 * gsize))
-    error->all(FLERR, "Fix point/load {}: no grain of group {} holds the point ({}, {}, {}) "
-               "(the nearest is {:.3g} m away)", id, group->names[igroup], point[0], point[1],
-               point[2], std::isfinite(gbest) ? -gbest : INFINITY);
-  grain = gtag;
-  depth = gbest;
-  double pb[3] = {0.0, 0.0, 0.0};
-  const int i = atom->map(grain);
-  if (i >= 0 && i < nlocal) {
-    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 v =
-        R.transpose() * LDEM::Vec3(point[0] - x[i][0], point[1] - x[i][1], point[2] - x[i][2]);
-    for (int k = 0; k < 3; k++) pb[k] = v[k];
+  for (int k = 0; k < n; k++) {
+    if (gtag[k] != MAXTAGINT && gbest[k] > -1e-9 * gsize) continue;
+    // nothing holds the point: how far the nearest grain is, for the message
+    double near = -INFINITY, gnear;
+    for (int i = 0; i < nlocal; i++)
+      if (atom->mask[i] & groupbit) {
+        const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
+        const LDEM::Vec3 dx = q[k] - LDEM::Vec3(x[i][0], x[i][1], x[i][2]);
+        near = std::max(near, avec->shape[i].poly.inscribed_radius(R.transpose() * dx));
+      }
+    MPI_Allreduce(&near, &gnear, 1, MPI_DOUBLE, MPI_MAX, world);
+    const double away = std::isfinite(gnear) ? -gnear : INFINITY;
+    if (radius == 0.0)
+      error->all(FLERR, "Fix point/load {}: no grain of group {} holds the point ({}, {}, {}) "
+                 "(the nearest is {:.3g} m away)", id, group->names[igroup], point[0],
+                 point[1], point[2], away);
+    error->all(FLERR, "Fix point/load {}: the point ({:.6g}, {:.6g}, {:.6g}) of the pad of "
+               "radius {} about ({}, {}, {}) lies outside every grain of group {} (the "
+               "nearest is {:.3g} m away): the pad must lie on the grains' surface (a smaller "
+               "radius, or the centre further from an edge)", id, q[k][0], q[k][1], q[k][2],
+               radius, point[0], point[1], point[2], group->names[igroup], away);
   }
-  MPI_Allreduce(pb, pbody, 3, MPI_DOUBLE, MPI_SUM, world);
-  if (comm->me == 0)
-    utils::logmesg(lmp, "Fix point/load {}: grain {} holds the point ({}, {}, {}), {:.3g} m "
-                   "inside its surface\n", id, grain, point[0], point[1], point[2], depth);
+
+  // each point in its grain's body frame, from the grain's owner
+  std::vector<double> pb(3 * n, 0.0), gpb(3 * n);
+  for (int k = 0; k < n; k++) {
+    const int i = atom->map(gtag[k]);
+    if (i < 0 || i >= nlocal) continue;
+    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
+    const LDEM::Vec3 v = R.transpose() * (q[k] - LDEM::Vec3(x[i][0], x[i][1], x[i][2]));
+    for (int c = 0; c < 3; c++) pb[3 * k + c] = v[c];
+  }
+  MPI_Allreduce(pb.data(), gpb.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
+
+  // per grain (in ID order, the same on every rank): the share and the centroid
+  std::map<tagint, std::vector<int>> held;
+  for (int k = 0; k < n; k++) held[gtag[k]].push_back(k);
+  allocate((int) held.size());
+  depth = INFINITY;
+  int g = 0;
+  for (const auto &h : held) {
+    tags[g] = h.first;
+    share[g] = (double) h.second.size() / n;
+    for (int c = 0; c < 3; c++) {
+      double s = 0.0;
+      for (int k : h.second) s += gpb[3 * k + c];
+      arm[g][c] = s / h.second.size();
+    }
+    for (int k : h.second) depth = std::min(depth, gbest[k]);
+    g++;
+  }
+
+  if (comm->me == 0) {
+    if (radius == 0.0)
+      utils::logmesg(lmp, "Fix point/load {}: grain {} holds the point ({}, {}, {}), {:.3g} m "
+                     "inside its surface\n", id, tags[0], point[0], point[1], point[2], depth);
+    else {
+      std::string list;
+      for (int k = 0; k < nload && k < 12; k++)
+        list += fmt::format(" {}:{:.4f}", tags[k], share[k]);
+      if (nload > 12) list += " ...";
+      utils::logmesg(lmp, "Fix point/load {}: a pad of radius {} about ({}, {}, {}), {} points, "
+                     "on {} grains (ID:share){}\n", id, radius, point[0], point[1], point[2],
+                     npoints, nload, list);
+    }
+  }
 }
 
 void FixPointLoad::setup(int vflag)
 {
-  if (!grain) choose_grain();
+  if (!nload) choose_grains();
   post_force(vflag);
 }
 
@@ -130,32 +256,38 @@ void FixPointLoad::min_post_force(int vflag)
 void FixPointLoad::post_force(int /*vflag*/)
 {
   now_flag = 0;
-  const int i = atom->map(grain);
-  if (i < 0 || i >= atom->nlocal) return;
-  const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-  const LDEM::Vec3 r = R * LDEM::Vec3(pbody[0], pbody[1], pbody[2]);
   double **f = atom->f, **t = atom->torque;
-  for (int k = 0; k < 3; k++) f[i][k] += force[k];
-  t[i][0] += r[1] * force[2] - r[2] * force[1];
-  t[i][1] += r[2] * force[0] - r[0] * force[2];
-  t[i][2] += r[0] * force[1] - r[1] * force[0];
+  for (int g = 0; g < nload; g++) {
+    const int i = atom->map(tags[g]);
+    if (i < 0 || i >= atom->nlocal) continue;
+    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
+    const LDEM::Vec3 r = R * LDEM::Vec3(arm[g][0], arm[g][1], arm[g][2]);
+    const double fg[3] = {share[g] * force[0], share[g] * force[1], share[g] * force[2]};
+    for (int k = 0; k < 3; k++) f[i][k] += fg[k];
+    t[i][0] += r[1] * fg[2] - r[2] * fg[1];
+    t[i][1] += r[2] * fg[0] - r[0] * fg[2];
+    t[i][2] += r[0] * fg[1] - r[1] * fg[0];
+  }
 }
 
 /* ----------------------------------------------------------------------
-   the point now (lab frame) and the potential energy -F . (p - p0) of the
-   constant force, from the rank that owns the grain
+   the loaded points now (lab frame), weighted by their shares: the point
+   itself for a point load, the centre of pressure of a pad; and the potential
+   energy -F . (p - p0) of the constant force (p0: the point given, the mean of
+   the pad's points at the start), from the ranks that own the grains
 ------------------------------------------------------------------------- */
 
 void FixPointLoad::gather()
 {
   if (now_flag) return;
   double mine[4] = {0.0, 0.0, 0.0, 0.0};
-  const int i = grain ? atom->map(grain) : -1;
-  if (i >= 0 && i < atom->nlocal) {
+  for (int g = 0; g < nload; g++) {
+    const int i = atom->map(tags[g]);
+    if (i < 0 || i >= atom->nlocal) continue;
     const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 r = R * LDEM::Vec3(pbody[0], pbody[1], pbody[2]);
-    for (int k = 0; k < 3; k++) mine[k] = atom->x[i][k] + r[k];
-    mine[3] = 1.0;
+    const LDEM::Vec3 r = R * LDEM::Vec3(arm[g][0], arm[g][1], arm[g][2]);
+    for (int k = 0; k < 3; k++) mine[k] += share[g] * (atom->x[i][k] + r[k]);
+    mine[3] += share[g];
   }
   MPI_Allreduce(mine, now, 4, MPI_DOUBLE, MPI_SUM, world);
   if (now[3] == 0.0)
@@ -171,7 +303,7 @@ double FixPointLoad::compute_scalar()
   return e;
 }
 
-// 1-3: the point now; 4: its displacement along the force
+// 1-3: the (share-weighted) loaded point now; 4: its displacement along the force
 double FixPointLoad::compute_vector(int n)
 {
   gather();
@@ -183,22 +315,39 @@ double FixPointLoad::compute_vector(int n)
   return u / fn;
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   restart: radius, points, depth, the number of loaded grains and per grain
+   its ID, share and arm
+------------------------------------------------------------------------- */
 
 void FixPointLoad::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    double list[5] = {ubuf(grain).d, pbody[0], pbody[1], pbody[2], depth};
-    int size = sizeof(list);
+    std::vector<double> list = {radius, (double) npoints, depth, (double) nload};
+    for (int g = 0; g < nload; g++) {
+      list.push_back(ubuf(tags[g]).d);
+      list.push_back(share[g]);
+      for (int c = 0; c < 3; c++) list.push_back(arm[g][c]);
+    }
+    int size = list.size() * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 5, fp);
+    fwrite(list.data(), sizeof(double), list.size(), fp);
   }
 }
 
 void FixPointLoad::restart(char *buf)
 {
   auto list = (double *) buf;
-  grain = (tagint) ubuf(list[0]).i;
-  for (int k = 0; k < 3; k++) pbody[k] = list[1 + k];
-  depth = list[4];
+  if (list[0] != radius || (int) list[1] != npoints)
+    error->all(FLERR, "Fix point/load {}: the restart file has radius {} and {} points, the "
+               "command radius {} and {} points: re-specify it as it was written", id, list[0],
+               (int) list[1], radius, npoints);
+  depth = list[2];
+  allocate((int) list[3]);
+  for (int g = 0; g < nload; g++) {
+    const double *p = list + 4 + 5 * g;
+    tags[g] = (tagint) ubuf(p[0]).i;
+    share[g] = p[1];
+    for (int c = 0; c < 3; c++) arm[g][c] = p[2 + c];
+  }
 }

@@ -1,10 +1,12 @@
 /* -*- c++ -*- ----------------------------------------------------------
    LDEM - grain-based DEM for transversely isotropic rock (a LAMMPS package)
-   fix point/load: a force applied at a point of a grain, not at its centre.
-   The grain is the one of the group whose polyhedron holds the point (the
-   point may lie on its surface, e.g. the centre of a specimen's top face);
-   the point is a material point of that grain (it moves and turns with it),
-   and the grain receives the force F and the torque (p - x) x F.
+   fix point/load: a force applied at a point of a grain, not at its centre,
+   or spread as a uniform pressure over a circular pad (keyword radius).
+   Each quadrature point of the pad (one point without radius) belongs to the
+   grain of the group whose polyhedron holds it (the point may lie on its
+   surface, e.g. on a specimen's top face); the points are material points of
+   those grains (they move and turn with them), and each grain receives its
+   share of the force and the torque of that share about its centroid.
    Doc: doc/fix_point_load.rst
 ------------------------------------------------------------------------- */
 
@@ -24,6 +26,7 @@ namespace LAMMPS_NS {
 class FixPointLoad : public Fix {
  public:
   FixPointLoad(class LAMMPS *, int, char **);
+  ~FixPointLoad() override;
   int setmask() override;
   void init() override;
   void setup(int) override;
@@ -36,15 +39,23 @@ class FixPointLoad : public Fix {
   void restart(char *) override;
 
  private:
-  double point[3];      // the point given (lab frame, at the first run)
-  double force[3];      // the force (N)
-  tagint grain;         // the grain that carries it (0: not chosen yet)
-  double pbody[3];      // the point in that grain's body frame
-  double depth;         // how far inside the grain the point lies (negative: outside, m)
-  double now[4];        // the point now (lab frame) and 1 from its owner, gathered on demand
+  double point[3];      // the point given, the centre of the pad (lab frame, at the first run)
+  double force[3];      // the total force (N)
+  double radius;        // radius of the pad (0: a point load)
+  int npoints;          // quadrature points of the pad (1 for a point load)
+  // the loaded grains (chosen at the first setup, kept in restart files): each carries
+  // share[g] of the force at its material point arm[g] (body frame), the centroid of
+  // its quadrature points
+  int nload;
+  tagint *tags;
+  double *share;
+  double **arm;
+  double depth;         // least depth of a quadrature point inside its grain (m)
+  double now[4];        // the loaded points now, share-weighted (lab frame), and 1 from owners
   int now_flag;
   class AtomVecGrain *avec;
-  void choose_grain();
+  void choose_grains();
+  void allocate(int);
   void gather();
 };
 

@@ -50,6 +50,11 @@ GRADED = [(1500, GRADE), (3000, GRADE)]
 # --pin: a nucleus on the axis this fraction of the mean grain size below the loaded point
 # (0.5: a whole grain centred under the load; doc/validation.md 3)
 PIN = 0.5
+# --load pad: the load as a uniform pressure on a disc of this radius about the top centre
+# (a loading pad of 10 mm; fix point/load radius in the GBM, the consistent nodal loads of
+# the same pressure in the FEM; doc/validation.md 3)
+PAD = 0.005
+PAD_POINTS_FEM = 20000      # quadrature points of the pad in the FEM (the GBM: 256)
 
 
 def env_for(build):
@@ -60,7 +65,7 @@ def env_for(build):
 # ----------------------------------------------------------------------------- GBM
 
 def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point", grade=None,
-            lloyd=None, pin=None):
+            lloyd=None, pin=None, radius=PAD):
     from ldemtest import Grains
     env = env_for(build)
     os.makedirs(work, exist_ok=True)
@@ -117,7 +122,8 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
     cmd = [f"{build}/lmp", "-in", os.path.join(EXAMPLE, "in.point_load"), "-log", "log.lammps",
            "-var", "data", "pl.data", "-var", "groups", "groups.in", "-var", "theta", str(theta),
            "-var", "size", str(cut), "-var", "nsteps", str(nsteps),
-           "-var", "P", str(P), "-var", "L", str(L), "-var", "load", load]
+           "-var", "P", str(P), "-var", "L", str(L), "-var", "load", load,
+           "-var", "radius", repr(radius)]
     for k, v in MAT.items():
         cmd += ["-var", k, str(v)]
     for k, v in extra:
@@ -135,7 +141,7 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
     text = res.stdout.split("v_uz")[-1]
     uz = [float(l.split()[2]) for l in text.split("\n") if re.match(r"^\s+\d+\s+\S+\s+\S+\s*$", l)]
     # the loaded grain as a rigid body for --fem-load rigid, loaded where the GBM loads it
-    where = np.array([0.0, 0.0, L / 2]) if load == "point" else g.x[kload]
+    where = g.x[kload] if load == "centroid" else np.array([0.0, 0.0, L / 2])
     rigid = (np.array(list(g.verts[kload].values())), where)
     return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
                 rigid=rigid, grains=g,
@@ -162,7 +168,19 @@ def inside(poly, p):
     return True
 
 
-def run_fem(work, theta, n=40, patch=None, rigid=None):
+def pad_points(R, n):
+    """n points of equal weight 1/n covering the disc of radius R about the origin evenly
+    (a Vogel sunflower: the k-th point at radius R sqrt((k + 1/2)/n), turned by the golden
+    angle): the quadrature of a uniform pressure on a circular pad."""
+    k = np.arange(n)
+    r = R * np.sqrt((k + 0.5) / n)
+    phi = k * np.pi * (3.0 - np.sqrt(5.0))
+    xy = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+    xy -= xy.mean(axis=0)       # centred: the resultant acts on the centre (as fix point/load)
+    return np.column_stack([xy, np.full(n, 1.0 / n)])
+
+
+def run_fem(work, theta, n=40, patch=None, rigid=None, pad=None):
     """C3D8I (incompatible modes) on a rectilinear mesh graded towards the load point.
     patch: polygon (x, y) of the loaded grain's top face; the load is then spread over the
     top nodes inside it in proportion to their tributary areas (uniform pressure); None: a
@@ -222,6 +240,21 @@ def run_fem(work, theta, n=40, patch=None, rigid=None):
                       [str(nid(i, j, kk)) for i, j, kk in ijk] +
                       [f"*RIGID BODY, NSET=NRIGID, REF NODE={ref}, ROT NODE={rot}"])
         lines.append(f"{ref}, 3, {-P}")
+    elif pad is not None:
+        # a uniform pressure on a disc: its quadrature points (x, y, weight) as point forces,
+        # each shared by the four nodes of the top-face cell that holds it with the face's
+        # bilinear shape functions (the consistent nodal loads)
+        loads = {}
+        for px, py, w in pad:
+            i = int(np.clip(np.searchsorted(xs, px) - 1, 0, nx - 2))
+            j = int(np.clip(np.searchsorted(xs, py) - 1, 0, nx - 2))
+            s_ = (px - xs[i]) / (xs[i + 1] - xs[i])
+            t_ = (py - xs[j]) / (xs[j + 1] - xs[j])
+            for di, dj, N in ((0, 0, (1 - s_) * (1 - t_)), (1, 0, s_ * (1 - t_)),
+                              (0, 1, (1 - s_) * t_), (1, 1, s_ * t_)):
+                key = nid(i + di, j + dj, nz - 1)
+                loads[key] = loads.get(key, 0.0) + P * w * N
+        lines += [f"{k}, 3, {-f:.12g}" for k, f in loads.items()]
     elif patch is None:
         lines.append(f"{nid(half, half, nz - 1)}, 3, {-P}")
     else:
@@ -400,9 +433,14 @@ def plot_error_vs_time(results, png):
                     ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r[key]), fontsize=7,
                                 xytext=(3, 3), textcoords="offset points")
             extra = [r for r in results if r["theta"] == t and r["seed"] != 1
-                     and r.get("pin") is None]
+                     and r.get("pin") is None and r.get("load", "point") == "point"]
             ax.plot([r["gbm_time"] for r in extra], [100 * r[key] for r in extra], ".",
                     color=colours.get(int(t), "k"))
+            pads = [r for r in results if r["theta"] == t and r.get("load") == "pad"]
+            if pads:
+                ax.plot([r["gbm_time"] for r in pads], [100 * r[key] for r in pads], "D",
+                        color=colours.get(int(t), "k"), mfc="none", ms=4,
+                        label=f"theta = {t:g}, 1e4 uniform, 10 mm pad (against the pad FEM)")
             pinned = [r for r in results if r["theta"] == t and r.get("pin") is not None]
             if pinned:
                 ax.plot([r["gbm_time"] for r in pinned], [100 * r[key] for r in pinned], "^",
@@ -416,40 +454,46 @@ def plot_error_vs_time(results, png):
         ax.set_title(title)
     axs[0].legend(fontsize=7)
     fig.suptitle("Point load on the axis: GBM against CalculiX loaded at the centre node "
-                 "(labels: grains; dots: seeds 2, 3; triangles: seeds 1-3 with --pin)")
+                 "(labels: grains; dots: seeds 2, 3; triangles: seeds 1-3 with --pin;\n"
+                 "diamonds: seeds 1-3, the load on a 10 mm pad in both models)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
 
 
-def fem_cached(out, theta, n, patch=None, rigid=None):
-    """The FEM loaded at the centre node depends only on theta and the mesh: solved once."""
-    work = os.path.join(out, f"fem_t{int(theta)}_n{n}")
+def fem_cached(out, theta, n, patch=None, rigid=None, pad=None):
+    """The FEM loaded at the centre node (or on a centred pad of radius `pad`) depends only
+    on theta and the mesh (and the radius): solved once."""
+    work = os.path.join(out, f"fem_t{int(theta)}_n{n}" + ("" if pad is None else f"_pad{pad * 1e3:g}"))
     cache = os.path.join(work, "fem.npz")
     if patch is None and rigid is None and os.path.exists(cache):
         z = np.load(cache)
         return dict(xs=z["xs"], zs=z["zs"], grid=z["grid"], fem_time=float(z["fem_time"]),
                     nodes=int(z["nodes"]))
-    fem = run_fem(work, theta, n, patch, rigid)
+    fem = run_fem(work, theta, n, patch, rigid,
+                  pad=None if pad is None else pad_points(pad, PAD_POINTS_FEM))
     if patch is None and rigid is None:
         np.savez(cache, **fem)
     return fem
 
 
-def case_tag(t, n, seed, grade=None, load="point", pin=None):
+def case_tag(t, n, seed, grade=None, load="point", pin=None, radius=PAD):
     """The name of a case's directory and figure."""
-    return (f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") +
-            ("" if load == "point" else "_" + load) + ("" if pin is None else f"_pin{pin:g}"))
+    ld = "" if load == "point" else "_" + load + (f"{radius * 1e3:g}" if load == "pad" else "")
+    return (f"t{int(t)}_n{n}_s{seed}" + ("_graded" if grade else "") + ld +
+            ("" if pin is None else f"_pin{pin:g}"))
 
 
 def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grade=None,
-             extra=(), png=True, lloyd=None, pin=None):
-    tag = case_tag(t, n, seed, grade, load, pin)
+             extra=(), png=True, lloyd=None, pin=None, radius=PAD):
+    tag = case_tag(t, n, seed, grade, load, pin, radius)
     gbm = run_gbm(build, os.path.join(out, "gbm_" + tag), n, t, seed=seed, extra=extra,
-                  load=load, grade=grade, lloyd=lloyd, pin=pin)
+                  load=load, grade=grade, lloyd=lloyd, pin=pin, radius=radius)
     gbm["grade"] = grade
     if fem_load == "point":
         fem = fem_cached(out, t, fem_n)
+    elif fem_load == "pad":
+        fem = fem_cached(out, t, fem_n, pad=radius)
     else:
         fem = run_fem(os.path.join(out, "fem_" + tag), t, fem_n,
                       gbm["patch"] if fem_load == "patch" else None,
@@ -458,6 +502,8 @@ def one_case(build, out, n, t, seed, fem_n, load="point", fem_load="point", grad
     r.update(theta=t, grains=n, seed=seed, graded=grade, load=load, fem_load=fem_load,
              fem_n=fem_n, gbm_time=gbm["gbm_time"], fem_time=fem["fem_time"],
              converged=gbm["converged"], vars=list(extra), lloyd=lloyd, pin=pin)
+    if load == "pad":
+        r["radius"] = radius
     print(json.dumps(r), flush=True)
     return r
 
@@ -472,12 +518,13 @@ def recompute(out, source=None):
     for r in old:
         grade = r.get("graded")
         tag = case_tag(r["theta"], r["grains"], r["seed"], grade, r.get("load", "point"),
-                       r.get("pin"))
+                       r.get("pin"), r.get("radius", PAD))
         work = os.path.join(out, "gbm_" + tag)
         g = Grains(os.path.join(work, "pl.data"))
         gbm = dict(rows=np.loadtxt(os.path.join(work, "gbm.dump"), skiprows=9),
                    size=(L ** 3 / r["grains"]) ** (1 / 3), grains=g, grade=grade)
-        fem = fem_cached(out, r["theta"], r["fem_n"])
+        fem = fem_cached(out, r["theta"], r["fem_n"],
+                         pad=r.get("radius") if r.get("fem_load") == "pad" else None)
         png = os.path.join(out, f"pointload_{tag}.png")
         r.update(compare(gbm, fem, r["theta"], png if os.path.exists(png) else None))
         print(json.dumps(r), flush=True)
@@ -517,10 +564,10 @@ def rigid_grain(build, out, n, theta, seed, fem_n):
     return r
 
 
-def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
+def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40), pad=None):
     """The FEM's own mesh convergence: sigma_3 of each mesh at the points of the 1e4-grain
     comparison (theta, seed) against the finest mesh, over the whole compared zone and
-    beyond 10 and 20 mm."""
+    beyond 10 and 20 mm; loaded at the centre node, or on the pad of radius `pad`."""
     dump = os.path.join(out, f"gbm_t{int(theta)}_n10000_s{seed}", "gbm.dump")
     if not os.path.exists(dump):
         run_gbm(build, os.path.dirname(dump), 10000, theta, seed=seed)
@@ -531,7 +578,7 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
     zones = (("err", keep & (r > 2 * d)), ("err_beyond_10mm", keep & (r > 0.010)),
              ("err_beyond_20mm", keep & (r > 0.020)))
     pts = np.column_stack([x[keep], y[keep], z[keep]])
-    fems = {n: fem_cached(out, theta, n) for n in meshes}
+    fems = {n: fem_cached(out, theta, n, pad=pad) for n in meshes}
     s3 = {n: sigma3(fem_at(fems[n], pts)) for n in meshes}
     ref = s3[meshes[-1]]
     res = []
@@ -540,7 +587,8 @@ def fem_convergence(build, out, theta, seed, meshes=(20, 30, 40)):
         for name, m in zones:
             m = m[keep]
             e[name] = float(np.sqrt(np.sum((s3[n][m] - ref[m]) ** 2) / np.sum(ref[m] ** 2)))
-        e.update(theta=theta, mesh=n, against=meshes[-1], fem_time=fems[n]["fem_time"])
+        e.update(theta=theta, mesh=n, against=meshes[-1], fem_time=fems[n]["fem_time"],
+                 load="node" if pad is None else f"pad {pad}")
         print(json.dumps(e), flush=True)
         res.append(e)
     return res
@@ -562,13 +610,17 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=None, help="rigid-grain: several seeds")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="extra LAMMPS variable for in.point_load (e.g. E_R, fforce)")
-    ap.add_argument("--load", choices=["point", "centroid"], default="point",
-                    help="GBM: the force at the top-centre point (default) or at the centroid "
-                         "of the grain that holds it (the eccentric variant)")
-    ap.add_argument("--fem-load", choices=["point", "rigid", "patch"], default=None,
-                    help="FEM: the centre node (default with --load point), the loaded grain "
-                         "as a rigid body loaded at its centroid (default with --load "
-                         "centroid), or uniform pressure on that grain's top face")
+    ap.add_argument("--load", choices=["point", "pad", "centroid"], default="point",
+                    help="GBM: the force at the top-centre point (default), as a uniform "
+                         "pressure on a pad of --radius about it (fix point/load radius), or "
+                         "at the centroid of the grain that holds it (the eccentric variant)")
+    ap.add_argument("--radius", type=float, default=PAD,
+                    help=f"--load pad: the pad's radius (m, default {PAD})")
+    ap.add_argument("--fem-load", choices=["point", "pad", "rigid", "patch"], default=None,
+                    help="FEM: the centre node (default with --load point), the same pad "
+                         "(default with --load pad), the loaded grain as a rigid body loaded "
+                         "at its centroid (default with --load centroid), or uniform pressure "
+                         "on that grain's top face")
     ap.add_argument("--grade", nargs="+", default=None,
                     help="graded specimen: the ldem-voronoi --grade arguments")
     ap.add_argument("--lloyd", type=int, default=None,
@@ -586,7 +638,7 @@ def main():
     build = os.path.abspath(args.build)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
-    fem_load = args.fem_load or ("point" if args.load == "point" else "rigid")
+    fem_load = args.fem_load or {"point": "point", "pad": "pad", "centroid": "rigid"}[args.load]
     resfile = os.path.join(out, "results.json")
     results = []
     if args.mode == "plot":
@@ -601,7 +653,7 @@ def main():
     elif args.mode == "one":
         results = [one_case(build, out, args.grains, args.theta, args.seed, args.fem_n,
                             args.load, fem_load, args.grade, args.var, lloyd=args.lloyd,
-                            pin=args.pin)]
+                            pin=args.pin, radius=args.radius)]
     elif args.mode == "rigid-grain":
         with open(os.path.join(out, "rigid_grain.json"), "a") as f:
             for seed in args.seeds or [args.seed]:
@@ -609,8 +661,10 @@ def main():
                 f.write(json.dumps(r) + "\n")
         return
     elif args.mode == "fem-convergence":
-        results = fem_convergence(build, out, args.theta, args.seed)
-        with open(os.path.join(out, "fem_convergence.json"), "w") as f:
+        results = fem_convergence(build, out, args.theta, args.seed,
+                                  pad=args.radius if args.load == "pad" else None)
+        name = "fem_convergence" + ("_pad" if args.load == "pad" else "") + ".json"
+        with open(os.path.join(out, name), "w") as f:
             json.dump(results, f, indent=1)
         return
     else:
@@ -632,6 +686,12 @@ def main():
             for seed in ((1,) if args.quick else (1, 2, 3)):
                 results.append(one_case(build, out, 10000, t, seed, args.fem_n, pin=PIN,
                                         png=(seed == 1)))
+        # the load as a 10 mm pad on both sides (fix point/load radius; the FEM's nodal loads
+        # of the same pressure): 1e4 uniform grains
+        for t in (60, 0, 90):
+            for seed in ((1,) if args.quick else (1, 2, 3)):
+                results.append(one_case(build, out, 10000, t, seed, args.fem_n, load="pad",
+                                        fem_load="pad", png=(seed == 1)))
         with open(resfile, "w") as f:
             json.dump(results, f, indent=1)
     if len(results) > 1:
@@ -642,7 +702,8 @@ def main():
             shutil.copy(resfile, os.path.join(args.figures, "pointload_results.json"))
         for fn in os.listdir(out):
             if fn.endswith(".png") and ("_n10000_s1." in fn or "_n10000_s1_pin" in fn or
-                                        "graded" in fn or "vs_time" in fn):
+                                        "_n10000_s1_pad" in fn or "graded" in fn or
+                                        "vs_time" in fn):
                 shutil.copy(os.path.join(out, fn), args.figures)
 
 

@@ -114,3 +114,127 @@ def test_bad_input(tmp_path, line, message):
                      f"\nbond_style rbsn/aniso\nbond_coeff * 1e10\n{line}\nrun 0\n", tmp_path)
     assert res.returncode != 0
     assert message in (res.output or ""), res.output[-1500:]
+
+
+# ----------------------------------------------------------------------------- the pad
+
+def pad_script(line, extra="", run="run 0"):
+    return HEAD + ldemtest.READ_DATA.format(file="lat.data") + f"""
+bond_style rbsn/aniso
+bond_coeff * 1e10
+{line}
+{extra}
+dump d all custom 1 f.dump id x y z fx fy fz tqx tqy tqz
+dump_modify d sort id format float %.17g
+thermo_style custom step f_load[1] f_load[2] f_load[3] f_load[4] f_load
+thermo_modify format float %.17g
+{run}
+"""
+
+
+def test_a_pad_inside_one_grain_is_the_point_load_at_its_centre(tmp_path):
+    """The pad's points are centred on the pad's centre, so a pad that lies on one grain
+    gives that grain exactly the force and the torque of the point load at the centre."""
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
+    c, Fz = (1.6 * A, 1.4 * A, 2.0 * A), (0.0, 0.0, -1000.0)
+    res = run_lammps(pad_script(f"fix load all point/load {c[0]} {c[1]} {c[2]} 0 0 {Fz[2]} "
+                                f"radius {0.3 * A} points 500"), tmp_path)
+    assert res.returncode == 0, res.output[-2000:]
+    assert "on 1 grains (ID:share) 14:1.0000" in res.log
+    fr = frame(tmp_path / "f.dump")
+    g = fr[13]
+    assert np.allclose(g[4:7], Fz, rtol=1e-12, atol=0)
+    assert np.allclose(g[7:10], np.cross(np.array(c) - g[1:4], Fz), rtol=1e-12,
+                       atol=1e-12 * 1000 * A)
+    assert np.abs(np.delete(fr, 13, axis=0)[:, 4:10]).max() == 0.0
+
+
+def test_a_pad_over_four_grains_shares_the_force_by_area(tmp_path):
+    """A pad over the corner of four top faces: each grain carries the pressure times the
+    area of its face inside the disc, at the centroid of that area (both sampled here on a
+    fine grid); the resultant of all shares acts on the pad's centre (no moment about it)."""
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
+    c, R, Fz = np.array([1.2 * A, 1.1 * A, 2.0 * A]), 0.5 * A, -1000.0
+    res = run_lammps(pad_script(f"fix load all point/load {c[0]} {c[1]} {c[2]} 0 0 {Fz} "
+                                f"radius {R} points 4096"), tmp_path)
+    assert res.returncode == 0, res.output[-2000:]
+    assert "on 4 grains" in res.log
+    fr = frame(tmp_path / "f.dump")
+    # the disc sampled on a 2000 x 2000 grid; top-layer grain (i, j) is ID 10 + i + 3 j
+    s = np.linspace(-R, R, 2000)
+    X, Y = np.meshgrid(c[0] + s, c[1] + s)
+    ins = (X - c[0]) ** 2 + (Y - c[1]) ** 2 <= R * R
+    X, Y = X[ins], Y[ins]
+    moment = np.zeros(3)
+    for i in (0, 1):
+        for j in (0, 1):
+            gid = 10 + i + 3 * j
+            m = (X >= i * A) & (X < (i + 1) * A) & (Y >= j * A) & (Y < (j + 1) * A)
+            frac, cx, cy = m.mean(), X[m].mean(), Y[m].mean()
+            g = fr[gid - 1]
+            assert abs(g[6] / Fz - frac) < 0.01, (gid, g[6] / Fz, frac)
+            assert np.allclose(g[4:6], 0.0)
+            # the torque is that of the share at the centroid of the grain's part of the pad
+            arm = np.array([cx, cy, 2 * A]) - g[1:4]
+            assert np.allclose(g[7:10], np.cross(arm, g[4:7]), rtol=0, atol=0.01 * abs(Fz) * A * frac)
+            moment += np.cross(g[1:4] - c, g[4:7]) + g[7:10]
+    assert abs(fr[:, 6].sum() - Fz) < 1e-9
+    assert np.abs(moment).max() < 1e-10 * abs(Fz) * A
+    # thermo: the centre of pressure is the pad's centre at rest
+    rows = [l.split() for l in res.log.splitlines() if l.strip().startswith("0 ")]
+    assert np.allclose([float(v) for v in rows[-1][1:4]], c, rtol=0, atol=1e-12 * A)
+
+
+def test_the_pad_on_two_ranks(tmp_path):
+    """The grains under the pad lie on both ranks (the lattice splits at y = 1.5 a): the
+    same shares, forces and torques as on one rank, and the same centre of pressure."""
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
+    line = f"fix load all point/load {1.2 * A} {1.1 * A} {2 * A} 0 0 -1000 radius {0.5 * A}"
+    res1 = run_lammps(pad_script(line), tmp_path)
+    assert res1.returncode == 0, res1.output[-2000:]
+    one = frame(tmp_path / "f.dump")
+    res2 = run_lammps(pad_script(line), tmp_path, nprocs=2)
+    assert res2.returncode == 0, res2.output[-2000:]
+    assert "1 by 2 by 1 MPI processor grid" in res2.log
+    assert np.allclose(frame(tmp_path / "f.dump"), one, rtol=1e-14, atol=1e-14 * 1000 * A)
+    pick = lambda log: [l for l in log.splitlines() if "a pad of radius" in l]
+    assert pick(res1.log) == pick(res2.log)
+
+
+def test_the_pad_survives_a_restart(tmp_path):
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
+    line = f"fix load all point/load {1.2 * A} {1.1 * A} {2 * A} 0 0 -1000 radius {0.5 * A}"
+    res = run_lammps(pad_script(line, run="run 0\nwrite_restart pad.restart"), tmp_path)
+    assert res.returncode == 0, res.output[-2000:]
+    first = frame(tmp_path / "f.dump")
+    again = """read_restart pad.restart
+bond_style rbsn/aniso
+bond_coeff * 1e10
+{line}
+dump d all custom 1 f2.dump id x y z fx fy fz tqx tqy tqz
+dump_modify d sort id format float %.17g
+run 0
+"""
+    res = run_lammps(again.format(line=line), tmp_path)
+    assert res.returncode == 0, res.output[-2000:]
+    assert "a pad of radius" not in res.log     # the grains come from the restart file
+    assert np.array_equal(frame(tmp_path / "f2.dump"), first)
+    res = run_lammps(again.format(line=line.replace("radius", "points 100 radius")), tmp_path)
+    assert res.returncode != 0 and "re-specify it as it was written" in res.output
+
+
+@pytest.mark.parametrize("line,message", [
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0", "radius must be > 0"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 points 10", "points needs radius"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 0 radius 0.001", "needs a non-zero force"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius", "missing argument"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 width 1", "Unknown fix point/load keyword"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0.02",
+     "lies outside every grain of group all"),
+])
+def test_bad_pad(tmp_path, line, message):
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
+    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="lat.data") +
+                     f"\nbond_style rbsn/aniso\nbond_coeff * 1e10\n{line}\nrun 0\n", tmp_path)
+    assert res.returncode != 0
+    assert message in (res.output or ""), res.output[-1500:]
