@@ -143,7 +143,8 @@ def run_gbm(build, work, grains, theta, seed=1, nprocs=2, extra=(), load="point"
     # the loaded grain as a rigid body for --fem-load rigid, loaded where the GBM loads it
     where = g.x[kload] if load == "centroid" else np.array([0.0, 0.0, L / 2])
     rigid = (np.array(list(g.verts[kload].values())), where)
-    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch,
+    return dict(rows=rows, size=size, gbm_time=t2 - t1, gen_time=t1 - t0, patch=patch, load=load,
+                radius=radius,
                 rigid=rigid, grains=g,
                 converged=abs(uz[-1] - uz[-2]) / max(abs(uz[-1] - uz[0]), 1e-300))
 
@@ -399,7 +400,9 @@ def compare(gbm, fem, theta, png=None):
             a_.set_ylabel("z (mm)")
         fig.colorbar(c0, ax=ax[:2], label="sigma_3 (Pa)", shrink=0.8)
         fig.colorbar(c2, ax=ax[2], label="difference (Pa)", shrink=0.8)
-        fig.suptitle(f"Point load, isotropy plane at theta = {theta} deg from vertical, "
+        what = ("Point load" if gbm.get("load", "point") != "pad" else
+                f"1 kN on a pad of {2e3 * gbm['radius']:g} mm diameter (both models)")
+        fig.suptitle(f"{what}, isotropy plane at theta = {theta} deg from vertical, "
                      f"{len(rows)} grains")
         fig.savefig(png, dpi=110)
         plt.close(fig)
@@ -411,51 +414,49 @@ def plot_error_vs_time(results, png):
     """The user's "error against run time": the relative L2 error of sigma_3 beyond 10 mm
     of the load (left) and outside 2 grain sizes (right) against the GBM wall time;
     uniform and graded specimens, one colour per orientation, seed 1 joined by lines,
-    other seeds as dots."""
+    other seeds as dots; the point load against the node FEM (top) and, where the results
+    hold them, the load on the 10 mm pad against the pad FEM (bottom)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axs = plt.subplots(1, 2, figsize=(11.5, 4.4))
+    loads = ["point"] + (["pad"] if any(r.get("load") == "pad" for r in results) else [])
+    fig, axs = plt.subplots(len(loads), 2, figsize=(11.5, 4.4 * len(loads)), squeeze=False)
     colours = {0: "C0", 30: "C3", 60: "C1", 90: "C2"}
-    for ax, key, title in ((axs[0], "err_beyond_10mm", "beyond 10 mm of the load"),
-                           (axs[1], "err", "outside 2 grain sizes of the load")):
-        for t in sorted({r["theta"] for r in results}):
-            for graded, style in ((False, "o-"), (True, "s--")):
-                rs = sorted((r for r in results if r["theta"] == t and bool(r.get("graded")) == graded
-                             and r["seed"] == 1 and r.get("load", "point") == "point"
-                             and r.get("pin") is None), key=lambda r: r["grains"])
-                if not rs:
-                    continue
-                ax.plot([r["gbm_time"] for r in rs], [100 * r[key] for r in rs], style,
-                        color=colours.get(int(t), "k"),
-                        label=f"theta = {t:g}, " + ("graded" if graded else "uniform"))
-                for r in rs:
-                    ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r[key]), fontsize=7,
-                                xytext=(3, 3), textcoords="offset points")
-            extra = [r for r in results if r["theta"] == t and r["seed"] != 1
-                     and r.get("pin") is None and r.get("load", "point") == "point"]
-            ax.plot([r["gbm_time"] for r in extra], [100 * r[key] for r in extra], ".",
-                    color=colours.get(int(t), "k"))
-            pads = [r for r in results if r["theta"] == t and r.get("load") == "pad"]
-            if pads:
-                ax.plot([r["gbm_time"] for r in pads], [100 * r[key] for r in pads], "D",
-                        color=colours.get(int(t), "k"), mfc="none", ms=4,
-                        label=f"theta = {t:g}, 1e4 uniform, 10 mm pad (against the pad FEM)")
-            pinned = [r for r in results if r["theta"] == t and r.get("pin") is not None]
-            if pinned:
-                ax.plot([r["gbm_time"] for r in pinned], [100 * r[key] for r in pinned], "^",
-                        color=colours.get(int(t), "k"), mfc="none",
-                        label=f"theta = {t:g}, 1e4 uniform, nucleus under the load")
-        ax.axhline(5, color="0.5", ls="--", lw=0.8)
-        ax.axhline(10, color="0.5", ls=":", lw=0.8)
-        ax.set_xscale("log")
-        ax.set_xlabel("GBM wall time, 2 MPI ranks (s)")
-        ax.set_ylabel("relative L2 error of sigma_3 (%)")
-        ax.set_title(title)
-    axs[0].legend(fontsize=7)
-    fig.suptitle("Point load on the axis: GBM against CalculiX loaded at the centre node "
-                 "(labels: grains; dots: seeds 2, 3; triangles: seeds 1-3 with --pin;\n"
-                 "diamonds: seeds 1-3, the load on a 10 mm pad in both models)")
+    for row, load in enumerate(loads):
+        mine = [r for r in results if r.get("load", "point") == load
+                and (load != "pad" or r.get("radius", PAD) == PAD)]
+        for ax, key, title in ((axs[row][0], "err_beyond_10mm", "beyond 10 mm of the load"),
+                               (axs[row][1], "err", "outside 2 grain sizes of the load")):
+            for t in sorted({r["theta"] for r in mine}):
+                c = colours.get(int(t), "k")
+                for graded, style in ((False, "o-"), (True, "s--")):
+                    rs = sorted((r for r in mine if r["theta"] == t and
+                                 bool(r.get("graded")) == graded and r["seed"] == 1 and
+                                 r.get("pin") is None), key=lambda r: r["grains"])
+                    if not rs:
+                        continue
+                    ax.plot([r["gbm_time"] for r in rs], [100 * r[key] for r in rs], style,
+                            color=c, label=f"theta = {t:g}, " + ("graded" if graded else "uniform"))
+                    for r in rs:
+                        ax.annotate(f"{r['grains']}", (r["gbm_time"], 100 * r[key]), fontsize=7,
+                                    xytext=(3, 3), textcoords="offset points")
+                extra = [r for r in mine if r["theta"] == t and r["seed"] != 1 and r.get("pin") is None]
+                ax.plot([r["gbm_time"] for r in extra], [100 * r[key] for r in extra], ".", color=c)
+                pinned = [r for r in mine if r["theta"] == t and r.get("pin") is not None]
+                if pinned:
+                    ax.plot([r["gbm_time"] for r in pinned], [100 * r[key] for r in pinned], "^",
+                            color=c, mfc="none",
+                            label=f"theta = {t:g}, 1e4 uniform, nucleus under the load")
+            ax.axhline(5, color="0.5", ls="--", lw=0.8)
+            ax.axhline(10, color="0.5", ls=":", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_xlabel("GBM wall time, 2 MPI ranks (s)")
+            ax.set_ylabel("relative L2 error of sigma_3 (%)")
+            ax.set_title(("point load, node FEM: " if load == "point" else
+                          f"{2e3 * PAD:g} mm pad, pad FEM: ") + title, fontsize=10)
+        axs[row][0].legend(fontsize=7)
+    fig.suptitle("1 kN on the axis: GBM against CalculiX loaded the same way (labels: grains; "
+                 "dots: seeds 2, 3; triangles: seeds 1-3 with --pin)")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
@@ -687,11 +688,23 @@ def main():
                 results.append(one_case(build, out, 10000, t, seed, args.fem_n, pin=PIN,
                                         png=(seed == 1)))
         # the load as a 10 mm pad on both sides (fix point/load radius; the FEM's nodal loads
-        # of the same pressure): 1e4 uniform grains
+        # of the same pressure): 1e4 uniform grains at four orientations, the resolutions
+        # at theta = 60, the graded specimens, and a pad half as wide
+        seeds = (1,) if args.quick else (1, 2, 3)
+        pad = lambda n, t, seed, **kw: results.append(
+            one_case(build, out, n, t, seed, args.fem_n, load="pad", fem_load="pad", **kw))
+        for t in (60, 0, 90, 30):
+            for seed in seeds:
+                pad(10000, t, seed, png=(seed == 1 and t != 30))
+        for n in sizes:
+            if n != 10000:
+                for seed in seeds:
+                    pad(n, 60, seed, png=False)
         for t in (60, 0, 90):
-            for seed in ((1,) if args.quick else (1, 2, 3)):
-                results.append(one_case(build, out, 10000, t, seed, args.fem_n, load="pad",
-                                        fem_load="pad", png=(seed == 1)))
+            for n, grade in GRADED:
+                pad(n, t, 1, grade=grade, png=(n == GRADED[-1][0]))
+            for seed in seeds:
+                pad(10000, t, seed, radius=PAD / 2, png=False)
         with open(resfile, "w") as f:
             json.dump(results, f, indent=1)
     if len(results) > 1:
