@@ -19,11 +19,12 @@ F = (200.0, -100.0, -1000.0)
 P = (1.8 * A, 1.3 * A, 2.0 * A)
 
 
-def script(extra="", run="run 0"):
+def script(extra="", run="run 0", line=None):
+    line = line or f"fix load all point/load {P[0]} {P[1]} {P[2]} {F[0]} {F[1]} {F[2]}"
     return HEAD + ldemtest.READ_DATA.format(file="lat.data") + f"""
 bond_style rbsn/aniso
 bond_coeff * 1e10
-fix load all point/load {P[0]} {P[1]} {P[2]} {F[0]} {F[1]} {F[2]}
+{line}
 {extra}
 dump d all custom 1 f.dump id x y z fx fy fz tqx tqy tqz
 dump_modify d sort id format float %.17g
@@ -107,6 +108,13 @@ run 3000"""
     ("fix bad all point/load 1 0 0 0 0", "missing argument"),
     ("fix bad all point/load 1 0 0 0 0 1", "no grain of group all holds the point"),
     ("group one id 1\nfix bad one point/load 0.018 0.013 0.02 0 0 1", "no grain of group one holds"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0", "radius must be > 0"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 points 10", "points needs radius"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 0 radius 0.001", "needs a non-zero force"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius", "missing argument"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 width 1", "Unknown fix point/load keyword"),
+    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0.02",
+     "lies outside every grain of group all"),
 ])
 def test_bad_input(tmp_path, line, message):
     (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
@@ -119,17 +127,7 @@ def test_bad_input(tmp_path, line, message):
 # ----------------------------------------------------------------------------- the pad
 
 def pad_script(line, extra="", run="run 0"):
-    return HEAD + ldemtest.READ_DATA.format(file="lat.data") + f"""
-bond_style rbsn/aniso
-bond_coeff * 1e10
-{line}
-{extra}
-dump d all custom 1 f.dump id x y z fx fy fz tqx tqy tqz
-dump_modify d sort id format float %.17g
-thermo_style custom step f_load[1] f_load[2] f_load[3] f_load[4] f_load
-thermo_modify format float %.17g
-{run}
-"""
+    return script(extra, run, line)
 
 
 def test_a_pad_inside_one_grain_is_the_point_load_at_its_centre(tmp_path):
@@ -221,20 +219,3 @@ run 0
     assert np.array_equal(frame(tmp_path / "f2.dump"), first)
     res = run_lammps(again.format(line=line.replace("radius", "points 100 radius")), tmp_path)
     assert res.returncode != 0 and "re-specify it as it was written" in res.output
-
-
-@pytest.mark.parametrize("line,message", [
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0", "radius must be > 0"),
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 points 10", "points needs radius"),
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 0 radius 0.001", "needs a non-zero force"),
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius", "missing argument"),
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 width 1", "Unknown fix point/load keyword"),
-    ("fix bad all point/load 0.015 0.015 0.02 0 0 -1 radius 0.02",
-     "lies outside every grain of group all"),
-])
-def test_bad_pad(tmp_path, line, message):
-    (tmp_path / "lat.data").write_text(cube_lattice(3, 3, 2, a=A))
-    res = run_lammps(HEAD + ldemtest.READ_DATA.format(file="lat.data") +
-                     f"\nbond_style rbsn/aniso\nbond_coeff * 1e10\n{line}\nrun 0\n", tmp_path)
-    assert res.returncode != 0
-    assert message in (res.output or ""), res.output[-1500:]
