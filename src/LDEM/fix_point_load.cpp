@@ -25,6 +25,21 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
+namespace {
+// a lab-frame point p in the body frame of grain i, and a body-frame arm in the lab frame
+LDEM::Vec3 to_body(const Atom *atom, int i, const LDEM::Vec3 &p)
+{
+  const double *xi = atom->x[i];
+  return LDEM::quat_to_rotation(atom->quat[i]).transpose() *
+      (p - LDEM::Vec3(xi[0], xi[1], xi[2]));
+}
+
+LDEM::Vec3 to_lab(const Atom *atom, int i, const double *arm)
+{
+  return LDEM::quat_to_rotation(atom->quat[i]) * LDEM::Vec3(arm[0], arm[1], arm[2]);
+}
+}    // namespace
+
 /* ----------------------------------------------------------------------
    fix ID group point/load x y z fx fy fz [radius R] [points N]
 ------------------------------------------------------------------------- */
@@ -173,9 +188,7 @@ void FixPointLoad::choose_grains()
     double near = -INFINITY, gnear;
     for (int i = 0; i < nlocal; i++)
       if (atom->mask[i] & groupbit) {
-        const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-        const LDEM::Vec3 dx = q[k] - LDEM::Vec3(x[i][0], x[i][1], x[i][2]);
-        near = std::max(near, avec->shape[i].poly.inscribed_radius(R.transpose() * dx));
+        near = std::max(near, avec->shape[i].poly.inscribed_radius(to_body(atom, i, q[k])));
       }
     MPI_Allreduce(&near, &gnear, 1, MPI_DOUBLE, MPI_MAX, world);
     const double away = std::isfinite(gnear) ? -gnear : INFINITY;
@@ -195,8 +208,7 @@ void FixPointLoad::choose_grains()
   for (int k = 0; k < n; k++) {
     const int i = atom->map(gtag[k]);
     if (i < 0 || i >= nlocal) continue;
-    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 v = R.transpose() * (q[k] - LDEM::Vec3(x[i][0], x[i][1], x[i][2]));
+    const LDEM::Vec3 v = to_body(atom, i, q[k]);
     for (int c = 0; c < 3; c++) pb[3 * k + c] = v[c];
   }
   MPI_Allreduce(pb.data(), gpb.data(), 3 * n, MPI_DOUBLE, MPI_SUM, world);
@@ -260,8 +272,7 @@ void FixPointLoad::post_force(int /*vflag*/)
   for (int g = 0; g < nload; g++) {
     const int i = atom->map(tags[g]);
     if (i < 0 || i >= atom->nlocal) continue;
-    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 r = R * LDEM::Vec3(arm[g][0], arm[g][1], arm[g][2]);
+    const LDEM::Vec3 r = to_lab(atom, i, arm[g]);
     const double fg[3] = {share[g] * force[0], share[g] * force[1], share[g] * force[2]};
     for (int k = 0; k < 3; k++) f[i][k] += fg[k];
     t[i][0] += r[1] * fg[2] - r[2] * fg[1];
@@ -284,8 +295,7 @@ void FixPointLoad::gather()
   for (int g = 0; g < nload; g++) {
     const int i = atom->map(tags[g]);
     if (i < 0 || i >= atom->nlocal) continue;
-    const LDEM::Mat3 R = LDEM::quat_to_rotation(atom->quat[i]);
-    const LDEM::Vec3 r = R * LDEM::Vec3(arm[g][0], arm[g][1], arm[g][2]);
+    const LDEM::Vec3 r = to_lab(atom, i, arm[g]);
     for (int k = 0; k < 3; k++) mine[k] += share[g] * (atom->x[i][k] + r[k]);
     mine[3] += share[g];
   }

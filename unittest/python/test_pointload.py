@@ -42,7 +42,7 @@ def test_pad_load_small(tmp_path):
     assert gbm["converged"] < 1e-6
     assert "a pad of radius 0.005" in open(tmp_path / "gbm" / "log.lammps").read()
     fem = pointload.run_fem(str(tmp_path / "fem"), 0.0, 20,
-                            pad=pointload.pad_points(pointload.PAD, 20000))
+                            pad=pointload.pad_points(pointload.PAD, pointload.PAD_POINTS_FEM))
     r = pointload.compare(gbm, fem, 0.0)
     print(f"10 mm pad, 2500 grains, theta 0: relative L2 error of sigma_3 {r['err']:.4f} "
           f"outside 2 grain sizes, {r['err_beyond_20mm']:.4f} beyond 20 mm")
