@@ -35,7 +35,7 @@ subprocess.run([f"{build}/ldem-voronoi", "--box", str(L), str(L), str(L), "--gra
                check=True, env=env)
 
 # the same grains as bpm/sphere particles: diameter = 2 x contact radius, same mass
-atoms, bonds, box = [], [], []
+atoms, bonds, box, centre = [], [], [], {}
 with open(f"{work}/grains.data") as f:
     sec = None
     for line in f:
@@ -52,6 +52,7 @@ with open(f"{work}/grains.data") as f:
             vol, m, r = float(w[2]), float(w[3]), float(w[4])
             rho = m / (4 / 3 * np.pi * r ** 3)
             atoms.append(f"{w[0]} 1 {w[1]} {2 * r:.17g} {rho:.17g} {w[5]} {w[6]} {w[7]}")
+            centre[w[0]] = np.array([float(w[5]), float(w[6]), float(w[7])])
         elif sec == "Bonds":
             bonds.append(s)
 with open(f"{work}/bpm.data", "w") as f:
@@ -89,7 +90,11 @@ timestep 2e-8
 thermo 100000
 run {steps}
 """
-cut = 0.02 * L / 0.05 + 0.005
+# ghost cutoff for both styles: 1.25 x the longest bond, the margin the docs recommend (a
+# grain needs all its bonded partners; a larger cutoff only adds ghosts, whose per-ghost
+# work differs between the two styles)
+longest = max(np.linalg.norm(centre[b.split()[2]] - centre[b.split()[3]]) for b in bonds)
+cut = 1.25 * longest
 
 
 def bond_time(script, nranks):
@@ -108,7 +113,7 @@ def bond_time(script, nranks):
 
 nb = len(bonds)
 print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} cores; "
-      f"median of {args.repeat}\n")
+      f"ghost cutoff {cut * 1e3:.1f} mm (1.25 x the longest bond); median of {args.repeat}\n")
 print("| ranks | rbsn/aniso | bpm/rotational | ratio |")
 print("|---|---|---|---|")
 loops = []

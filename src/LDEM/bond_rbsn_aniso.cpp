@@ -558,9 +558,26 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
   double **facc = fs_acc, **ffacet = fs_facet;
   const int fbit = fs_groupbit;
   constexpr int SIGN = lsq::FACET_SIGN, HN = lsq::FACET_HN;
+  constexpr int PREFETCH = 6;
 
   double F[3], TA[3], TB[3];
   for (int n = 0; n < nbondlist; n++) {
+    // the rows of a bond a few places ahead: its grains are near in memory (Hilbert order)
+    // but their rows are not in the first-level caches, and one bond's arithmetic is too
+    // long for the processor to reach the next bond's loads by itself
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        __builtin_prefetch(x[j]);
+        __builtin_prefetch(rotmat[j]);
+        __builtin_prefetch(rotmat[j] + 8);
+        __builtin_prefetch(quat[j]);
+        __builtin_prefetch(f[j], 1);
+        __builtin_prefetch(torque[j], 1);
+        if (FICT) __builtin_prefetch(facc[j], 1);
+      }
+    }
     const int type = bondlist[n][2];
     if (type <= 0) {
       if (FICT == 2) ffacet[n][SIGN] = 0.0;

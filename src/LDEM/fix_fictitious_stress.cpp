@@ -1224,7 +1224,19 @@ void FixFictitiousStress::apply_forces()
   // nor the IDs (F is the force on a, whichever end of the record a is)
   double **facet = (MODE == FORCE_AVERAGE && fused_facets) ? facets : nullptr;
   fused_facets = 0;
+  constexpr int PREFETCH = 6;
   for (int n = 0; n < nbondlist; n++) {
+    if (facet && n + PREFETCH < nbondlist) {
+      // as in the bond loop: the grains' rows a few bonds ahead
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        __builtin_prefetch(sf[j]);
+        __builtin_prefetch(x[j]);
+        __builtin_prefetch(f[j], 1);
+        __builtin_prefetch(torque[j], 1);
+      }
+    }
     int a = bondlist[n][0], b = bondlist[n][1];
     if (facet) {
       const double *fc = facet[n];

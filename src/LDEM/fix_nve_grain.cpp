@@ -49,9 +49,13 @@ inline void wq(const double *w, const double *q, double *c)
   LDEM::rbsn::quat_mul(p, q, c);
 }
 
+// q / |q|.  The quaternions of a step are unit to within (spin x step)^2, so 1/sqrt(n)
+// is usually one Newton step from 1, (3 - n) / 2, whose error 3/8 (n - 1)^2 is below
+// round-off for |n - 1| < 1e-8; a square root and a division otherwise
 inline void normalize(double *q)
 {
-  const double s = 1.0 / sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  const double n = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  const double s = std::fabs(n - 1.0) < 1e-8 ? 0.5 * (3.0 - n) : 1.0 / sqrt(n);
   for (int k = 0; k < 4; k++) q[k] *= s;
 }
 

@@ -26,7 +26,7 @@ namespace lsq {
 static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, NACC = 19;
 
 // one bond end: S += w u (x) d0
-inline void tally_s(double *s, double w, const double *u, const double *d0)
+LDEM_HOT void tally_s(double *s, double w, const double *u, const double *d0)
 {
   for (int p = 0; p < 3; p++)
     for (int q = 0; q < 3; q++) s[3 * p + q] += w * u[p] * d0[q];
@@ -43,7 +43,7 @@ inline void tally_m(double *m, double w, const double *d0)
    R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame), with D the
    current vector from A's nucleus to B's; the reference vectors are h n and
    -h n_B. */
-inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
+LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *xb,
                           const double *Ra, const double *Rb, double *uA, double *uB)
 {
   double NA[3], NB[3], D[3];
@@ -59,7 +59,7 @@ inline void nucleus_jumps(const double *rec, const double *xa, const double *xb,
 
 // both ends of an intact bond (a: the smaller ID): S of each end that this rank keeps
 // (s_a, s_b: the end is owned here or newton bond is on; else nullptr)
-inline void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
+LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
                        const double *Rb, double *s_a, double *s_b)
 {
   const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
@@ -102,7 +102,7 @@ namespace sym {
 
   // an intact bond of two grains of the group (a: the smaller ID): u (x) g for each end
   // this rank keeps (acc_a, acc_b non-null), or a count where that end has no weights
-  inline void tally_bond(const double *rec, const double *xa, const double *xb,
+  LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb,
                          const double *Ra, const double *Rb, double *acc_a, double *acc_b)
   {
     double uA[3], uB[3];

@@ -34,6 +34,14 @@
 
 #include <cmath>
 
+// the bond loop's kernels: inlined into it whatever the compiler's size heuristics say (a
+// call per bond costs the loop its shared loads of the record and the rotations)
+#if defined(__GNUC__)
+#define LDEM_HOT inline __attribute__((always_inline))
+#else
+#define LDEM_HOT inline
+#endif
+
 namespace LDEM {
 
 enum RecordIndex {
@@ -149,7 +157,7 @@ namespace rbsn {
   }
 
   // rotation vector (axis * angle) of a unit quaternion, angle in [0, pi]
-  inline void quat_to_rotvec(const double *q, double *th)
+  LDEM_HOT void quat_to_rotvec(const double *q, double *th)
   {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     if (w < 0.0) {
@@ -162,11 +170,13 @@ namespace rbsn {
     // f = 2 atan2(sn, w) / sn = (2 / w) atan(t) / t with t = sn / w.  Bonded grains turn
     // against each other by far less than 3.4 degrees (t < 0.03), where the series
     // 1 - t^2/3 + t^4/5 - t^6/7 + t^8/9 is exact to round-off (the next term is below
-    // 6e-17) and costs a fifth of atan2 and no square root
+    // 6e-17) and costs a fifth of atan2 and no square root (one division: the bond loop
+    // waits on it)
     double f;
     if (s2 < 9e-4 * w * w) {
-      const double t2 = s2 / (w * w);
-      f = 2.0 / w * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 / 9.0))));
+      const double iw = 1.0 / w, t2 = s2 * iw * iw;
+      f = 2.0 * iw *
+          (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))));
     } else {
       const double sn = std::sqrt(s2);
       f = 2.0 * std::atan2(sn, w) / sn;
@@ -240,7 +250,7 @@ struct FacetKinematics {
   double lA[3], lB[3];
 };
 
-inline void facet_kinematics(const double *rec, const double *xA, const double *xB,
+LDEM_HOT void facet_kinematics(const double *rec, const double *xA, const double *xB,
                              const double *RA, const double *RB, FacetKinematics &fk)
 {
   using namespace rbsn;
@@ -260,7 +270,7 @@ inline void facet_kinematics(const double *rec, const double *xA, const double *
 
 /* Torques of a force F on A (-F on B) at the facet-point midpoint and a
    moment M on A (-M on B). */
-inline void facet_torques(const FacetKinematics &fk, const double *F, const double *M,
+LDEM_HOT void facet_torques(const FacetKinematics &fk, const double *F, const double *M,
                           double *TA, double *TB)
 {
   double c[3];
@@ -285,7 +295,7 @@ struct BondState {
    Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy.
    facet (optional): the force point (the midpoint of the two facet points) and
    the lab-frame normal, 6 values, for fix fictitious-stress. */
-inline double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
+LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
                         const double *xB, const double *RA, const double *RB, const double *qA,
                         const double *qB, double *F, double *TA, double *TB,
                         BondState *state = nullptr, double *facet = nullptr)
@@ -300,12 +310,13 @@ inline double rbsn_bond(const double *rec, double E, double alpha, const double 
     }
   const double *nl = fk.nl, *sl = fk.sl, *tl = fk.tl;
 
-  // displacement jump of the two material points at the facet centroid
-  const double dn = dot(fk.d, nl), ds = dot(fk.d, sl), dt = dot(fk.d, tl);
-
+  // displacement jump of the two material points at the facet centroid; the linear
+  // springs k_n n (x) n + k_s (s (x) s + t (x) t) = k_s I + (k_n - k_s) n (x) n, so the
+  // force needs only the normal part of the jump (its in-plane parts: for the state)
+  const double dn = dot(fk.d, nl);
   const double kn = E * rec[REC_KA], ks = alpha * kn;
-  const double Fn = kn * dn, Fs = ks * ds, Ft = ks * dt;
-  for (int k = 0; k < 3; k++) F[k] = Fn * nl[k] + Fs * sl[k] + Ft * tl[k];
+  const double Fn = kn * dn, cn = Fn - ks * dn;
+  for (int k = 0; k < 3; k++) F[k] = ks * fk.d[k] + cn * nl[k];
 
   // relative rotation of B with respect to A, in A's body frame
   double qr[4], qd[4], th[3];
@@ -328,10 +339,12 @@ inline double rbsn_bond(const double *rec, double E, double alpha, const double 
   facet_torques(fk, F, M, TA, TB);
 
   if (state) {
+    const double ds = dot(fk.d, sl), dt = dot(fk.d, tl), Fs = ks * ds, Ft = ks * dt;
     *state = {dn, ds, dt, thn, ths, tht, Fn, Fs, Ft, Mn, Ms, Mt,
               {Fs * sl[0] + Ft * tl[0], Fs * sl[1] + Ft * tl[1], Fs * sl[2] + Ft * tl[2]}};
   }
-  return 0.5 * (Fn * dn + Fs * ds + Ft * dt + Mn * thn + Ms * ths + Mt * tht);
+  // energy: the in-plane part of the jump is d - dn n
+  return 0.5 * (Fn * dn + ks * (dot(fk.d, fk.d) - dn * dn) + Mn * thn + Ms * ths + Mt * tht);
 }
 
 }    // namespace LDEM
