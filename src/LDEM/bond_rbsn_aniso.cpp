@@ -660,7 +660,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         if (NEWTON || b < nlocal) facc[b][lsq::ACC_BROKEN] += 1.0;
         if (FICT == 2) fc[SIGN] = 0.0;
       } else {
-        lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b],
+        lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b], FICT == 2 ? fc + HN : nullptr,
                         (NEWTON || a < nlocal) ? facc[a] : nullptr,
                         (NEWTON || b < nlocal) ? facc[b] : nullptr);
         // (point and normal from rbsn_bond above: the bond is intact, so the spring

@@ -33,8 +33,8 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-// per grain: the least-squares sums S (9), the number of broken bonds, and where its
-// cached M^-1 is out of date, M (9) (LDEM::lsq layout)
+// per grain: the least-squares sums T (9), the number of broken bonds, and where its
+// cached M^-1 is out of date, M (9) (LDEM::lsq layout; S = R^T T)
 using LDEM::lsq::ACC_BROKEN;
 using LDEM::lsq::ACC_M;
 using LDEM::lsq::NACC;
@@ -43,7 +43,7 @@ using LDEM::lsq::NACC1;
 static constexpr int MI_OK = 9, MI_BROKEN = 10, NMI = 11;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
 // weights (a split facet, a partner outside the group); pass 2, only for grains that
-// have either, the least-squares sums S (9) and M (9)
+// have either, the least-squares sums T (9) and M (9)
 static constexpr int SYM_SG = lsq::sym::ACC_SG, SYM_BROKEN = lsq::sym::ACC_BROKEN,
                      SYM_BAD = lsq::sym::ACC_BAD, NSYM1 = lsq::sym::NACC1,
                      SYM_S = lsq::sym::ACC_S, NACC_SYM = lsq::sym::NACC;
@@ -657,13 +657,14 @@ void FixFictitiousStress::compute_strain_and_stress()
         if (newton || b < nlocal) acc[b][ACC_BROKEN] += 1.0;
         continue;
       }
-      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], (newton || a < nlocal) ? acc[a] : nullptr,
+      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], nullptr,
+                      (newton || a < nlocal) ? acc[a] : nullptr,
                       (newton || b < nlocal) ? acc[b] : nullptr);
     }
   }
   fused_ready = 0;
   if (newton) {
-    comm->reverse_comm(this);    // acc: S and the broken bonds, 10 values per grain
+    comm->reverse_comm(this);    // acc: T and the broken bonds, 10 values per grain
   }
   update_lsq_cache();
 
@@ -676,25 +677,26 @@ void FixFictitiousStress::compute_strain_and_stress()
     if (!(atom->mask[i] & groupbit)) continue;
     // a grain that lost bonds must keep a well-conditioned estimate (cond/broken): an
     // estimate from a few nearly coplanar bonds amplifies the noise of a damaged grain
-    const double *S = acc[i], *Mi = minv[i];
+    const double *T = acc[i], *Mi = minv[i];
     if (Mi[MI_OK] == 0.0) {
       skipped++;
       continue;
     }
-    double G[9], e[9], s[9];
-    lsq_strain(S, Mi, G, e);
-    ti_stress(C, avec->axis[i], e, E_R, s);
-    for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * s[k];
-    // to the lab frame: R s R^T
+    // in the lab frame: the gradient R G R^T, the strain, the axis R a and the stress
     const double *R = rot[i];
-    double sl[9];
-    rbsn::rotate_tensor(R, s, sl);
+    double Gl[9], e[9], al[3], sl[9];
+    lsq::lab_gradient(T, Mi, R, Gl);
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (Gl[3 * p + q] + Gl[3 * q + p]);
+    rbsn::matvec(R, avec->axis[i], al);
+    ti_stress(C, al, e, E_R, sl);
+    for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * sl[k];
     to_voigt(sl, sf[i]);
     if (compact) {
-      // lab-frame gradient R G R^T and axis R a: the facets correct the normal part of G
+      // lab-frame gradient and axis: the facets correct the normal part of G
       double *g = gl[i];
-      rbsn::rotate_tensor(R, G, g);
-      rbsn::matvec(R, avec->axis[i], g + GL_AXIS);
+      for (int k = 0; k < 9; k++) g[k] = Gl[k];
+      for (int k = 0; k < 3; k++) g[GL_AXIS + k] = al[k];
       g[GL_OK] = 1.0;
     }
   }
@@ -937,7 +939,7 @@ void FixFictitiousStress::compute_symmetric()
       if (!(mask[a] & mask[b] & groupbit)) continue;
       const double *rec = bondstore[n];
       if (frac && rec[REC_STATE] != BOND_INTACT) continue;
-      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], la ? acc[a] + SYM_S : nullptr,
+      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], nullptr, la ? acc[a] + SYM_S : nullptr,
                       lb ? acc[b] + SYM_S : nullptr);
       lsq::tally_bond_m(rec, la ? acc[a] + SYM_S + 9 : nullptr, lb ? acc[b] + SYM_S + 9 : nullptr);
     }
@@ -962,13 +964,14 @@ void FixFictitiousStress::compute_symmetric()
     if (A[SYM_BROKEN] > 0.0 || A[SYM_BAD] > 0.0) {
       est = EST_LSQ;
       const double cmax = A[SYM_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
-      const double *SL = A + SYM_S;
-      if (!lsq_inverse(SL + 9, cmax, Mi)) {
+      const double *TL = A + SYM_S, *ML = A + SYM_S + 9;
+      if (!lsq_inverse(ML, cmax, Mi)) {
         skipped++;
         continue;
       }
       lsq++;
-      double G[9];
+      double SL[9], G[9];
+      lsq::body_sums(TL, rot[i], SL);
       lsq_strain(SL, Mi, G, e);
     } else {
       const double iV = 0.5 / V;
@@ -1216,7 +1219,7 @@ void FixFictitiousStress::apply_forces()
   const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
-  double F[3], pm[3], l[3], c[3];
+  double F[3], pm[3];
 
   // force average after a fused tally: the bond loop left the facet point and area vector
   // of every bond this fix acts on (sign 0: not one of them), oriented from the bond
@@ -1267,21 +1270,23 @@ void FixFictitiousStress::apply_forces()
       // rupture on the total facet force; a failed facet gets no fictitious force
       if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     }
+    // levers and torques first, then the stores (f, torque may alias nothing read here,
+    // but the compiler cannot know it)
+    const double *xa = x[a], *xb = x[b];
+    const double la[3] = {pm[0] - xa[0], pm[1] - xa[1], pm[2] - xa[2]};
+    const double lb[3] = {pm[0] - xb[0], pm[1] - xb[1], pm[2] - xb[2]};
+    double ca[3], cb[3];
+    rbsn::cross(la, F, ca);
+    rbsn::cross(lb, F, cb);
     if (NEWTON || a < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[a][k] += F[k];
-        l[k] = pm[k] - x[a][k];
-      }
-      rbsn::cross(l, F, c);
-      for (int k = 0; k < 3; k++) torque[a][k] += c[k];
+      double *fa = f[a], *ta = torque[a];
+      for (int k = 0; k < 3; k++) fa[k] += F[k];
+      for (int k = 0; k < 3; k++) ta[k] += ca[k];
     }
     if (NEWTON || b < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[b][k] -= F[k];
-        l[k] = pm[k] - x[b][k];
-      }
-      rbsn::cross(l, F, c);
-      for (int k = 0; k < 3; k++) torque[b][k] -= c[k];
+      double *fb = f[b], *tb = torque[b];
+      for (int k = 0; k < 3; k++) fb[k] -= F[k];
+      for (int k = 0; k < 3; k++) tb[k] -= cb[k];
     }
     if (VFLAG) {
       const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;

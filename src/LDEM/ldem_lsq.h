@@ -18,18 +18,28 @@
 namespace LDEM {
 namespace lsq {
 
-/* Per grain, the least-squares estimate G = S M^-1: S = sum w u (x) d0 changes every
-   step, M = sum w d0 (x) d0 (body frame) only when the grain's set of intact bonds
-   does (a rupture, a split).  Pass 1, every step: S (9) and the number of broken bonds
-   (its key: a grain whose count changed needs a new M^-1); pass 2, only for such grains:
-   M (9). */
+/* Per grain, the least-squares estimate G = S M^-1 (body frame) with
+     S = sum w u (x) d0,  M = sum w d0 (x) d0,  w = A/h,
+   u the change of the bond's nucleus-to-nucleus vector seen from the grain and d0 = h m
+   its reference (m: the facet normal in the grain's frame, from the grain to its
+   partner; u = R^T D - h m with D the current vector between the nuclei, lab frame).
+   The bond loop sums the same in the lab frame,
+     T = R S = sum (D - h R m) (x) (A m),
+   one outer product per end and no rotation back into the body frame (R m of A's end is
+   the facet normal that the spring kernel has made already); the grain applies R^T once
+   (lab_gradient).  The vectors summed are the small changes D - h R m, not D itself, so
+   that the sum keeps the digits of the strain whatever its order (1 or more ranks).
+   M changes only when the grain's set of intact bonds does (a rupture, a split).
+   Pass 1, every step: T (9) and the number of broken bonds (its key: a grain whose count
+   changed needs a new M^-1); pass 2, only for such grains: M (9). */
 static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, NACC = 19;
 
-// one bond end: S += w u (x) d0
-LDEM_HOT void tally_s(double *s, double w, const double *u, const double *d0)
+// one bond end: T += u (x) (A m)
+LDEM_HOT void tally_t(double *t, const double *u, double area, const double *m)
 {
+  const double g[3] = {area * m[0], area * m[1], area * m[2]};
   for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++) s[3 * p + q] += w * u[p] * d0[q];
+    for (int q = 0; q < 3; q++) t[3 * p + q] += u[p] * g[q];
 }
 
 // one bond end: M += w d0 (x) d0
@@ -39,17 +49,24 @@ inline void tally_m(double *m, double w, const double *d0)
     for (int q = 0; q < 3; q++) m[3 * p + q] += w * d0[p] * d0[q];
 }
 
-/* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
-   R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame), with D the
-   current vector from A's nucleus to B's; the reference vectors are h n and
-   -h n_B. */
-LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *xb,
-                          const double *Ra, const double *Rb, double *uA, double *uB)
+// the current vector from A's nucleus to B's (lab frame)
+LDEM_HOT void nucleus_vector(const double *rec, const double *xa, const double *xb,
+                             const double *Ra, const double *Rb, double *D)
 {
-  double NA[3], NB[3], D[3];
+  double NA[3], NB[3];
   rbsn::matvec(Ra, rec + REC_PA, NA);
   rbsn::matvec(Rb, rec + REC_PB, NB);
   for (int k = 0; k < 3; k++) D[k] = (xb[k] + NB[k]) - (xa[k] + NA[k]);
+}
+
+/* The change of a bond's nucleus-to-nucleus vector seen from each end: uA =
+   R_A^T D - h n (A's frame), uB = -R_B^T D + h n_B (B's frame); the reference
+   vectors are h n and -h n_B. */
+LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *xb,
+                          const double *Ra, const double *Rb, double *uA, double *uB)
+{
+  double D[3];
+  nucleus_vector(rec, xa, xb, Ra, Rb, D);
   const double h = rec[REC_H];
   for (int k = 0; k < 3; k++) {
     uA[k] = Ra[k] * D[0] + Ra[3 + k] * D[1] + Ra[6 + k] * D[2] - h * rec[REC_N + k];
@@ -57,22 +74,50 @@ LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *x
   }
 }
 
-// both ends of an intact bond (a: the smaller ID): S of each end that this rank keeps
-// (s_a, s_b: the end is owned here or newton bond is on; else nullptr)
+/* both ends of an intact bond (a: the smaller ID): T of each end that this rank keeps
+   (t_a, t_b: the end is owned here or newton bond is on; else nullptr).  nla: R_A n if
+   the caller has it (the spring kernel's facet normal), else nullptr.  B's reference
+   vector is -h n_B and its u is -(R_B^T D - h n_B): the two signs cancel. */
 LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
-                       const double *Rb, double *s_a, double *s_b)
+                       const double *Rb, const double *nla, double *t_a, double *t_b)
 {
-  const double w = rec[REC_KA], h = rec[REC_H];    // w = A/h
-  double uA[3], uB[3], d0[3];
-  nucleus_jumps(rec, xa, xb, Ra, Rb, uA, uB);
-  if (s_a) {
-    for (int k = 0; k < 3; k++) d0[k] = h * rec[REC_N + k];
-    tally_s(s_a, w, uA, d0);
+  double D[3], m[3], u[3];
+  nucleus_vector(rec, xa, xb, Ra, Rb, D);
+  const double h = rec[REC_H], area = rec[REC_KA] * h;    // w h = A (the record's share)
+  if (t_a) {
+    if (!nla) {
+      rbsn::matvec(Ra, rec + REC_N, m);
+      nla = m;
+    }
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
+    tally_t(t_a, u, area, rec + REC_N);
   }
-  if (s_b) {
-    for (int k = 0; k < 3; k++) d0[k] = -h * rec[REC_NB + k];
-    tally_s(s_b, w, uB, d0);
+  if (t_b) {
+    rbsn::matvec(Rb, rec + REC_NB, m);
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
+    tally_t(t_b, u, area, rec + REC_NB);
   }
+}
+
+// the gradient of a grain's estimate in the lab frame, R G R^T = T M^-1 R^T, from its
+// sums T = R S and its cached M^-1
+inline void lab_gradient(const double *T, const double *Mi, const double *R, double *Gl)
+{
+  double W[9];
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      W[3 * p + q] = T[3 * p] * Mi[q] + T[3 * p + 1] * Mi[3 + q] + T[3 * p + 2] * Mi[6 + q];
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      Gl[3 * p + q] = W[3 * p] * R[3 * q] + W[3 * p + 1] * R[3 * q + 1] + W[3 * p + 2] * R[3 * q + 2];
+}
+
+// S = R^T T (body frame)
+inline void body_sums(const double *T, const double *R, double *S)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      S[3 * p + q] = R[p] * T[q] + R[3 + p] * T[3 + q] + R[6 + p] * T[6 + q];
 }
 
 // both ends of an intact bond: M of each end this rank keeps (from the record alone)
@@ -94,7 +139,7 @@ inline void tally_bond_m(const double *rec, double *m_a, double *m_b)
    its bonds with shared-facet weights g (the records' REC_GA / REC_GB, ldem_estimator.h),
    the counts of its broken bonds and of its bonds without weights or with a partner
    outside the group (either switches the grain to the least-squares estimate), then
-   the least-squares sums of such grains (S at ACC_S, M at ACC_S + 9, made only where
+   the least-squares sums of such grains (T at ACC_S, M at ACC_S + 9, made only where
    needed). */
 namespace sym {
   static constexpr int ACC_SG = 0, ACC_BROKEN = 9, ACC_BAD = 10, NACC1 = 11, ACC_S = 11,
