@@ -33,7 +33,7 @@ PY = sys.executable
 
 # name: (script relative to bench/, its arguments, about how long it takes here)
 PARTS = {
-    "rbsn": ("rbsn/rbsn_vs_bpm.py", ["--grains", "10000", "--steps", "1000", "--repeat", "3"], "6 min"),
+    "rbsn": ("rbsn/rbsn_vs_bpm.py", ["--grains", "10000", "--steps", "1000", "--repeat", "3"], "5 min"),
     "fictitious": ("rbsn/fictitious_overhead.py", ["--grains", "10000", "--steps", "1000"], "5 min"),
     "fracture": ("rbsn/fracture_overhead.py", ["--grains", "10000", "--steps", "500", "--repeat", "3"], "3 min"),
     "split": ("rbsn/split_overhead.py", ["--grains", "10000", "--steps", "1000", "--repeat", "3"], "8 min"),

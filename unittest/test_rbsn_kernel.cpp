@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -269,5 +270,86 @@ TEST(RBSNKernel, FacetOutputIsTheFixsFacetPointAndNormal)
     for (int k = 0; k < 3; k++) EXPECT_NEAR(facet[k], mid[k], 1e-14);
     const Eigen::Vector3d n = Rall * ex;
     for (int k = 0; k < 3; k++) EXPECT_NEAR(facet[3 + k], n[k], 1e-14);
+  }
+}
+
+// The least-squares sums of fix fictitious-stress are made in the lab frame (T = R S, with
+// A's facet normal from the spring kernel or made by the sum itself) and turned into the
+// body-frame sums S = R^T T and the lab gradient R S M^-1 R^T per grain: both equal the
+// body-frame definition S = sum w (R^T D - h m) (x) h m of each end, for bonds under a
+// finite rotation, a stretch and a relative rotation (a wrong sign, frame or end would
+// fail at 1e-2 or worse).
+TEST(RBSNKernel, LabFrameSumsAreTheBodyFrameLeastSquaresSums)
+{
+  Pair P(0.3, 0.8);
+  // nuclei off the centres (as after a split) so that the nucleus offsets matter
+  for (int k = 0; k < 3; k++) {
+    P.rec[REC_PA + k] += 1e-3 * (k + 1);
+    P.rec[REC_PB + k] -= 7e-4 * (k + 2);
+  }
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; trial++) {
+    const Eigen::Matrix3d Rall =
+        Eigen::AngleAxisd(3.0 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+            .toRotationMatrix();
+    const Eigen::Matrix3d Rb =
+        Rall * Eigen::AngleAxisd(1e-2 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+                   .toRotationMatrix();
+    const Eigen::Vector3d xA(U(gen), U(gen), U(gen));
+    const Eigen::Vector3d xB = xA + Rall * Eigen::Vector3d(P.h, 0, 0) +
+        1e-4 * Eigen::Vector3d(U(gen), U(gen), U(gen));
+    Eigen::Quaterniond qa(Rall), qb(Rb);
+    double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
+    double rA[9], rB[9];
+    rbsn::quat_to_mat(qA, rA);
+    rbsn::quat_to_mat(qB, rB);
+
+    // the definition, per end in its body frame
+    double uA[3], uB[3], SA[9] = {0}, SB[9] = {0};
+    lsq::nucleus_jumps(P.rec, xA.data(), xB.data(), rA, rB, uA, uB);
+    const double w = P.rec[REC_KA], h = P.rec[REC_H];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        SA[3 * p + q] = w * uA[p] * h * P.rec[REC_N + q];
+        SB[3 * p + q] = w * uB[p] * (-h * P.rec[REC_NB + q]);
+      }
+    double scale = 0.0;
+    for (int k = 0; k < 9; k++) scale = std::max({scale, std::abs(SA[k]), std::abs(SB[k])});
+    ASSERT_GT(scale, 0.0);
+
+    // the lab-frame sums, with A's normal from the kernel and without it
+    double facet[6], F[3], TA[3], TB[3];
+    rbsn_bond(P.rec, P.E, P.alpha, xA.data(), xB.data(), rA, rB, qA, qB, F, TA, TB, nullptr,
+              facet);
+    double TA1[9] = {0}, TB1[9] = {0}, TA2[9] = {0}, TB2[9] = {0};
+    lsq::tally_bond(P.rec, xA.data(), xB.data(), rA, rB, facet + 3, TA1, TB1);
+    lsq::tally_bond(P.rec, xA.data(), xB.data(), rA, rB, nullptr, TA2, TB2);
+    double SA1[9], SB1[9];
+    lsq::body_sums(TA1, rA, SA1);
+    lsq::body_sums(TB1, rB, SB1);
+    for (int k = 0; k < 9; k++) {
+      EXPECT_EQ(TA1[k], TA2[k]);
+      EXPECT_EQ(TB1[k], TB2[k]);
+      EXPECT_NEAR(SA1[k], SA[k], 1e-12 * scale);
+      EXPECT_NEAR(SB1[k], SB[k], 1e-12 * scale);
+    }
+
+    // the lab gradient R (S M^-1) R^T, for any M^-1
+    double Mi[9];
+    for (int k = 0; k < 9; k++) Mi[k] = U(gen);
+    double Gl[9];
+    lsq::lab_gradient(TA1, Mi, rA, Gl);
+    Eigen::Matrix3d S, Mm, R;
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        S(p, q) = SA[3 * p + q];
+        Mm(p, q) = Mi[3 * p + q];
+        R(p, q) = rA[3 * p + q];
+      }
+    const Eigen::Matrix3d G = R * S * Mm * R.transpose();
+    const double gs = G.cwiseAbs().maxCoeff();
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) EXPECT_NEAR(Gl[3 * p + q], G(p, q), 1e-12 * gs);
   }
 }

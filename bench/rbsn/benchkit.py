@@ -3,6 +3,7 @@ a Voronoi box of N grains and one timed LAMMPS run read from LAMMPS' own breakdo
 import argparse
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 
@@ -48,13 +49,19 @@ read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices f
 """
 
 
+def pinned(cmd):
+    """A single-rank command pinned to the first core (taskset, where there is one), so that
+    every case of a comparison runs on the same core: the two cores of the VM these tables
+    were measured on differ by up to 1.6x, and an unpinned run lands on either."""
+    return ["taskset", "-c", "0"] + cmd if shutil.which("taskset") else cmd
+
+
 def timing(build, env, work, script, nprocs=1):
     """Run `script`; returns LAMMPS' Bond and Modify times and the loop time (s)."""
     with open(f"{work}/in.b", "w") as f:
         f.write(script)
     cmd = [f"{build}/lmp", "-in", "in.b", "-log", "none", "-screen", "screen.txt"]
-    if nprocs > 1:
-        cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd
+    cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd if nprocs > 1 else pinned(cmd)
     subprocess.run(cmd, cwd=work, check=True, env=env, capture_output=True)
     text = open(f"{work}/screen.txt").read()
     get = lambda name: float(re.search(rf"^{name}\s*\|\s*\S+\s*\|\s*(\S+)", text, re.M).group(1))

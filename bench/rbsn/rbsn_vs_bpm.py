@@ -7,6 +7,13 @@ rbsn/aniso with fix fictitious-stress (the TI elasticity, force average) and of
 bpm/rotational.
 
     bench/rbsn/rbsn_vs_bpm.py --build build [--grains 10000] [--steps 1000] [--repeat 3]
+                              [--ranks 1,2,2b]
+
+Rank counts: N, the default decomposition (LAMMPS halves the box); Nb, the same after a
+warm-up run of 100 steps and `balance ... weight time` (each rank's share from its
+measured Pair + Bond + Neigh time: what a user does where the cores are not equally fast,
+as on this VM), the same for all three styles; the timed run follows.  Single-rank runs
+are pinned to one core (benchkit.pinned).
 
 Not a test: it asserts nothing.  `tools/ldem bench rbsn` writes its table into doc/performance.md.
 """
@@ -23,7 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import benchkit  # noqa: E402
 
 ap = benchkit.arguments()
-ap.add_argument("--ranks", default="1,2")
+ap.add_argument("--ranks", default="1,2,2b")
 args = ap.parse_args()
 build = os.path.abspath(args.build)
 env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
@@ -97,18 +104,24 @@ longest = max(np.linalg.norm(centre[b.split()[2]] - centre[b.split()[3]]) for b 
 cut = 1.25 * longest
 
 
-def bond_time(script, nranks):
+BALANCE = "run 100\nbalance 1.0 shift xyz 10 1.0 weight time 1.0\nrun {steps}\n"
+
+
+def bond_time(script, nranks, balance=False):
+    if balance:
+        script = script.replace("run {steps}\n", BALANCE)
     with open(f"{work}/in.bench", "w") as f:
         f.write(script.format(cut=cut, steps=args.steps))
     cmd = [f"{build}/lmp", "-in", "in.bench", "-log", "none", "-screen", f"screen{nranks}.txt"]
-    cmd = ["mpirun", "-np", str(nranks), "--oversubscribe"] + cmd if nranks > 1 else cmd
+    cmd = ["mpirun", "-np", str(nranks), "--oversubscribe"] + cmd if nranks > 1 else benchkit.pinned(cmd)
     subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
     text = open(f"{work}/screen{nranks}.txt").read()
-    m = re.search(r"^Bond\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)", text, re.M)
-    loop = re.search(r"Loop time of (\S+)", text)
+    # the timed run is the last one
+    m = re.findall(r"^Bond\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)", text, re.M)
+    loop = re.findall(r"Loop time of (\S+)", text)
     if not m:
         raise SystemExit(text[-3000:])
-    return float(m.group(2)), float(loop.group(1))    # average Bond time over ranks
+    return float(m[-1][1]), float(loop[-1])    # average Bond time over ranks
 
 
 nb = len(bonds)
@@ -117,12 +130,14 @@ print(f"{args.grains} grains, {nb} bonds, {args.steps} steps, {os.cpu_count()} c
 print("| ranks | rbsn/aniso | bpm/rotational | ratio |")
 print("|---|---|---|---|")
 loops = []
-for nr in [int(r) for r in args.ranks.split(",")]:
+for rk in args.ranks.split(","):
+    nr, bal = int(rk.rstrip("b")), rk.endswith("b")
     t = {"rbsn/aniso": [], "bpm/rotational": [], "ti": []}
     for rep in range(args.repeat):
-        t["rbsn/aniso"].append(bond_time(RBSN, nr))
-        t["ti"].append(bond_time(RBSN_TI, nr))
-        t["bpm/rotational"].append(bond_time(BPM, nr))
+        t["rbsn/aniso"].append(bond_time(RBSN, nr, bal))
+        t["ti"].append(bond_time(RBSN_TI, nr, bal))
+        t["bpm/rotational"].append(bond_time(BPM, nr, bal))
+    nr = f"{nr}, balanced by time" if bal else nr
     loops.append((nr, *(1e3 * statistics.median(x[1] for x in t[k]) / args.steps
                         for k in ("rbsn/aniso", "ti", "bpm/rotational"))))
     del t["ti"]
