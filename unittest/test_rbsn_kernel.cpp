@@ -226,6 +226,37 @@ TEST(RBSNKernel, RotationVectorSeriesMatchesClosedForm)
 }
 
 
+// A random pose of the pair: A rotated by up to 3 rad about a random axis, B by as much
+// plus a relative rotation of up to `tilt` rad, B's centre moved by up to `shift` from
+// its reference place; rotation matrices from the quaternions, as the bond loop has them.
+struct Pose {
+  Eigen::Matrix3d Rall, Rb;
+  Eigen::Vector3d xA, xB;
+  double qA[4], qB[4], rA[9], rB[9];
+};
+template <class Gen> Pose random_pose(const Pair &P, Gen &gen, double tilt, double shift)
+{
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  Pose s;
+  s.Rall = Eigen::AngleAxisd(3.0 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+               .toRotationMatrix();
+  s.Rb = s.Rall *
+      Eigen::AngleAxisd(tilt * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+          .toRotationMatrix();
+  s.xA = Eigen::Vector3d(U(gen), U(gen), U(gen));
+  s.xB = s.xA + s.Rall * Eigen::Vector3d(P.h, 0, 0) +
+      shift * Eigen::Vector3d(U(gen), U(gen), U(gen));
+  const Eigen::Quaterniond qa(s.Rall), qb(s.Rb);
+  const double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
+  for (int k = 0; k < 4; k++) {
+    s.qA[k] = qA[k];
+    s.qB[k] = qB[k];
+  }
+  rbsn::quat_to_mat(s.qA, s.rA);
+  rbsn::quat_to_mat(s.qB, s.rB);
+  return s;
+}
+
 // The facet output of rbsn_bond (what fix fictitious-stress's force average reads from the
 // bond loop) is exactly what the fix computes on its own (LDEM::lsq::facet_point_normal):
 // the force point is the midpoint of the two facet points, the normal A's facet normal.
@@ -235,22 +266,11 @@ TEST(RBSNKernel, FacetOutputIsTheFixsFacetPointAndNormal)
 {
   Pair P(0.3, 0.8);
   std::mt19937 gen(7);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 20; trial++) {
-    const Eigen::Matrix3d Rall =
-        Eigen::AngleAxisd(3.0 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
-            .toRotationMatrix();
-    const Eigen::Matrix3d Rb =
-        Rall * Eigen::AngleAxisd(1e-3 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
-                   .toRotationMatrix();
-    const Eigen::Vector3d xA(U(gen), U(gen), U(gen));
-    const Eigen::Vector3d xB = xA + Rall * Eigen::Vector3d(P.h, 0, 0) +
-        1e-5 * Eigen::Vector3d(U(gen), U(gen), U(gen));
-    Eigen::Quaterniond qa(Rall), qb(Rb);
-    double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
-    double rA[9], rB[9];
-    rbsn::quat_to_mat(qA, rA);
-    rbsn::quat_to_mat(qB, rB);
+    const Pose ps = random_pose(P, gen, 1e-3, 1e-5);
+    const Eigen::Matrix3d &Rall = ps.Rall, &Rb = ps.Rb;
+    const Eigen::Vector3d &xA = ps.xA, &xB = ps.xB;
+    const double *qA = ps.qA, *qB = ps.qB, *rA = ps.rA, *rB = ps.rB;
     double f0[3], ta0[3], tb0[3], f1[3], ta1[3], tb1[3], facet[6], pm[3], nl[3];
     rbsn_bond(P.rec, P.E, P.alpha, xA.data(), xB.data(), rA, rB, qA, qB, f0, ta0, tb0);
     rbsn_bond(P.rec, P.E, P.alpha, xA.data(), xB.data(), rA, rB, qA, qB, f1, ta1, tb1, nullptr,
@@ -290,20 +310,9 @@ TEST(RBSNKernel, LabFrameSumsAreTheBodyFrameLeastSquaresSums)
   std::mt19937 gen(11);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 20; trial++) {
-    const Eigen::Matrix3d Rall =
-        Eigen::AngleAxisd(3.0 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
-            .toRotationMatrix();
-    const Eigen::Matrix3d Rb =
-        Rall * Eigen::AngleAxisd(1e-2 * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
-                   .toRotationMatrix();
-    const Eigen::Vector3d xA(U(gen), U(gen), U(gen));
-    const Eigen::Vector3d xB = xA + Rall * Eigen::Vector3d(P.h, 0, 0) +
-        1e-4 * Eigen::Vector3d(U(gen), U(gen), U(gen));
-    Eigen::Quaterniond qa(Rall), qb(Rb);
-    double qA[4] = {qa.w(), qa.x(), qa.y(), qa.z()}, qB[4] = {qb.w(), qb.x(), qb.y(), qb.z()};
-    double rA[9], rB[9];
-    rbsn::quat_to_mat(qA, rA);
-    rbsn::quat_to_mat(qB, rB);
+    const Pose ps = random_pose(P, gen, 1e-2, 1e-4);
+    const Eigen::Vector3d &xA = ps.xA, &xB = ps.xB;
+    const double *qA = ps.qA, *qB = ps.qB, *rA = ps.rA, *rB = ps.rB;
 
     // the definition, per end in its body frame
     double uA[3], uB[3], SA[9] = {0}, SB[9] = {0};
