@@ -50,10 +50,12 @@ read_data g.data fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices f
 
 
 def pinned(cmd):
-    """A single-rank command pinned to the first core (taskset, where there is one), so that
+    """A single-rank command pinned to the first core it may use (taskset), so that
     every case of a comparison runs on the same core: the two cores of the VM these tables
     were measured on differ by up to 1.6x, and an unpinned run lands on either."""
-    return ["taskset", "-c", "0"] + cmd if shutil.which("taskset") else cmd
+    if not (shutil.which("taskset") and hasattr(os, "sched_getaffinity")):
+        return cmd
+    return ["taskset", "-c", str(min(os.sched_getaffinity(0)))] + cmd
 
 
 def timing(build, env, work, script, nprocs=1):
