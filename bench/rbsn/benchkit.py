@@ -58,13 +58,17 @@ def pinned(cmd):
     return ["taskset", "-c", str(min(os.sched_getaffinity(0)))] + cmd
 
 
+def launch(cmd, nprocs):
+    """`cmd` on `nprocs` MPI ranks, or pinned to one core for a single rank."""
+    return ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd if nprocs > 1 else pinned(cmd)
+
+
 def timing(build, env, work, script, nprocs=1):
     """Run `script`; returns LAMMPS' Bond and Modify times and the loop time (s)."""
     with open(f"{work}/in.b", "w") as f:
         f.write(script)
     cmd = [f"{build}/lmp", "-in", "in.b", "-log", "none", "-screen", "screen.txt"]
-    cmd = ["mpirun", "-np", str(nprocs), "--oversubscribe"] + cmd if nprocs > 1 else pinned(cmd)
-    subprocess.run(cmd, cwd=work, check=True, env=env, capture_output=True)
+    subprocess.run(launch(cmd, nprocs), cwd=work, check=True, env=env, capture_output=True)
     text = open(f"{work}/screen.txt").read()
     get = lambda name: float(re.search(rf"^{name}\s*\|\s*\S+\s*\|\s*(\S+)", text, re.M).group(1))
     loop = float(re.search(r"Loop time of (\S+)", text).group(1))

@@ -113,8 +113,7 @@ def bond_time(script, nranks, balance=False):
     with open(f"{work}/in.bench", "w") as f:
         f.write(script.format(cut=cut, steps=args.steps))
     cmd = [f"{build}/lmp", "-in", "in.bench", "-log", "none", "-screen", f"screen{nranks}.txt"]
-    cmd = ["mpirun", "-np", str(nranks), "--oversubscribe"] + cmd if nranks > 1 else benchkit.pinned(cmd)
-    subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
+    subprocess.run(benchkit.launch(cmd, nranks), cwd=work, capture_output=True, text=True, env=env)
     text = open(f"{work}/screen{nranks}.txt").read()
     # the timed run is the last one
     m = re.findall(r"^Bond\s*\|\s*(\S+)\s*\|\s*(\S+)\s*\|\s*(\S+)", text, re.M)

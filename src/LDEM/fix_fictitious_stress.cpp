@@ -601,11 +601,8 @@ static bool lsq_inverse(const double *M, double cmax, double *Mi)
 // G = S M^-1 of the least-squares estimator and its strain e = sym(G)
 static inline void lsq_strain(const double *S, const double *Mi, double *G, double *e)
 {
-  for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++)
-      G[3 * p + q] = S[3 * p] * Mi[q] + S[3 * p + 1] * Mi[3 + q] + S[3 * p + 2] * Mi[6 + q];
-  for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+  lsq::times_minv(S, Mi, G);
+  lsq::sym_part(G, e);
 }
 
 // a symmetric 3x3 tensor (row-major) as xx yy zz xy xz yz
@@ -686,8 +683,7 @@ void FixFictitiousStress::compute_strain_and_stress()
     const double *R = rot[i];
     double Gl[9], e[9], al[3], sl[9];
     lsq::lab_gradient(T, Mi, R, Gl);
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (Gl[3 * p + q] + Gl[3 * q + p]);
+    lsq::sym_part(Gl, e);
     rbsn::matvec(R, avec->axis[i], al);
     ti_stress(C, al, e, E_R, sl);
     for (int k = 0; k < 9; k++) elocal += 0.5 * avec->volume[i] * e[k] * sl[k];
@@ -1270,8 +1266,8 @@ void FixFictitiousStress::apply_forces()
       // rupture on the total facet force; a failed facet gets no fictitious force
       if (FRAC && bond->check_deferred(n, a, b, F) != BOND_INTACT) continue;
     }
-    // levers and torques first, then the stores (f, torque may alias nothing read here,
-    // but the compiler cannot know it)
+    // levers and torques first, then the stores: f and torque alias nothing read here,
+    // but the compiler cannot know it and would reload after each store
     const double *xa = x[a], *xb = x[b];
     const double la[3] = {pm[0] - xa[0], pm[1] - xa[1], pm[2] - xa[2]};
     const double lb[3] = {pm[0] - xb[0], pm[1] - xb[1], pm[2] - xb[2]};

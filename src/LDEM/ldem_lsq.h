@@ -99,14 +99,27 @@ LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, 
   }
 }
 
+// G = S M^-1 (any frame of S's first index)
+inline void times_minv(const double *S, const double *Mi, double *G)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      G[3 * p + q] = S[3 * p] * Mi[q] + S[3 * p + 1] * Mi[3 + q] + S[3 * p + 2] * Mi[6 + q];
+}
+
+// e = sym(G)
+inline void sym_part(const double *G, double *e)
+{
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) e[3 * p + q] = 0.5 * (G[3 * p + q] + G[3 * q + p]);
+}
+
 // the gradient of a grain's estimate in the lab frame, R G R^T = T M^-1 R^T, from its
 // sums T = R S and its cached M^-1
 inline void lab_gradient(const double *T, const double *Mi, const double *R, double *Gl)
 {
   double W[9];
-  for (int p = 0; p < 3; p++)
-    for (int q = 0; q < 3; q++)
-      W[3 * p + q] = T[3 * p] * Mi[q] + T[3 * p + 1] * Mi[3 + q] + T[3 * p + 2] * Mi[6 + q];
+  times_minv(T, Mi, W);
   for (int p = 0; p < 3; p++)
     for (int q = 0; q < 3; q++)
       Gl[3 * p + q] = W[3 * p] * R[3 * q] + W[3 * p + 1] * R[3 * q + 1] + W[3 * p + 2] * R[3 * q + 2];
