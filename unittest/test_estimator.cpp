@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <map>
+#include <random>
+#include <set>
 
 using namespace LDEM;
 using namespace LDEM::Voronoi;
@@ -146,4 +148,155 @@ TEST(Estimator, NoEstimateWithoutThreeDirections)
   cube.faces[1].tag = 8;
   std::vector<double> h(6, 1.0);
   EXPECT_FALSE(estimator_weights(cube, h).ok);
+}
+
+namespace {
+
+// cracks: some bonds between grains away from the surface broken; per grain the cut faces
+// and, with the ring rule, the (facet, ring member) pairs that a broken bond between the
+// facet's neighbour and the member removes (as fix fictitious-stress builds them)
+struct Cracked {
+  std::vector<std::vector<char>> cut;
+  std::vector<std::vector<std::pair<int, int>>> drop;
+  std::vector<std::set<long>> broken;    // per grain: the IDs of its broken partners
+};
+
+Cracked crack(const Cells &c, int nbonds, unsigned seed, bool ring_rule)
+{
+  const int n = (int) c.poly.size();
+  Cracked k;
+  k.broken.assign(n, {});
+  std::vector<bool> surf(n, false);
+  for (int i = 0; i < n; i++)
+    for (const auto &f : c.poly[i].faces) surf[i] = surf[i] || f.tag <= 0;
+  std::mt19937 rng(seed);
+  int made = 0;
+  while (made < nbonds) {
+    const int i = (int) (rng() % n);
+    if (surf[i]) continue;
+    const auto &faces = c.poly[i].faces;
+    const long m = faces[rng() % faces.size()].tag;
+    if (m <= 0 || surf[m - 1] || k.broken[i].count(m)) continue;
+    k.broken[i].insert(m);
+    k.broken[m - 1].insert(i + 1);
+    made++;
+  }
+  k.cut.assign(n, {});
+  k.drop.assign(n, {});
+  for (int i = 0; i < n; i++) {
+    const auto &faces = c.poly[i].faces;
+    for (const auto &f : faces) k.cut[i].push_back(k.broken[i].count(f.tag) ? 1 : 0);
+    if (!ring_rule) continue;
+    for (int f = 0; f < (int) faces.size(); f++) {
+      if (faces[f].tag <= 0) continue;
+      const auto &bk = k.broken[faces[f].tag - 1];
+      for (int l = 0; l < (int) faces.size(); l++)
+        if (l != f && faces[l].tag > 0 && bk.count(faces[l].tag)) k.drop[i].push_back({f, l});
+    }
+  }
+  return k;
+}
+
+std::vector<EstimatorWeights> cracked_weights(const Cells &c, const Cracked &k)
+{
+  std::vector<EstimatorWeights> W;
+  for (std::size_t i = 0; i < c.poly.size(); i++) {
+    EstimatorInput in;
+    in.cut = &k.cut[i];
+    in.drop = &k.drop[i];
+    in.psi = true;
+    W.push_back(estimator_weights(c.poly[i], c.h[i], in));
+  }
+  return W;
+}
+
+// the largest difference between the two sides' interpolations of an intact shared facet
+double shared_mismatch(const Cells &c, const std::vector<EstimatorWeights> &W, int *compared)
+{
+  double worst = 0.0;
+  *compared = 0;
+  for (int i = 0; i < (int) c.poly.size(); i++)
+    for (int f = 0; f < (int) c.poly[i].faces.size(); f++) {
+      const long kt = c.poly[i].faces[f].tag;
+      if (kt <= 0 || !W[i].two_sided[f]) continue;
+      const int k = (int) kt - 1;
+      int fk = -1;
+      for (int g = 0; g < (int) c.poly[k].faces.size(); g++)
+        if (c.poly[k].faces[g].tag == i + 1) fk = g;
+      if (fk < 0 || !W[k].two_sided[fk]) continue;
+      // i's weights by grain ID (0: i itself) against k's (0: k itself)
+      std::map<long, double> a, b;
+      for (const auto &p : W[i].psi[f]) a[p.first == 0 ? i + 1 : p.first] += p.second;
+      for (const auto &p : W[k].psi[fk]) b[p.first == 0 ? k + 1 : p.first] += p.second;
+      for (const auto &p : a) worst = std::max(worst, std::abs(p.second - (b.count(p.first) ? b[p.first] : 0.0)));
+      for (const auto &p : b) worst = std::max(worst, std::abs(p.second - (a.count(p.first) ? a[p.first] : 0.0)));
+      (*compared)++;
+    }
+  return worst;
+}
+
+}    // namespace
+
+TEST(Estimator, CrackedGrainsStayExactAndShareTheirFacets)
+{
+  // 12 broken bonds inside the box: a broken facet is a surface face of both grains, and
+  // a grain leaves a facet's ring if its bond to either side is broken
+  const Cells &c = box_cells();
+  const Cracked k = crack(c, 12, 5, true);
+  const std::vector<EstimatorWeights> W = cracked_weights(c, k);
+  double resid = 0.0;
+  for (std::size_t i = 0; i < W.size(); i++) {
+    ASSERT_TRUE(W[i].ok) << "grain " << i + 1;
+    resid = std::max(resid, W[i].residual);
+    for (std::size_t f = 0; f < k.cut[i].size(); f++)
+      if (k.cut[i][f]) EXPECT_EQ(W[i].g[f].norm(), 0.0) << "a broken facet keeps a vector";
+  }
+  EXPECT_LT(resid, 1e-10);    // exact for affine fields on every grain, cracked ones too
+  int compared = 0;
+  const double mis = shared_mismatch(c, W, &compared);
+  std::printf("cracked: %d shared facet sides compared, worst interpolation mismatch %.2e\n",
+              compared, mis);
+  EXPECT_GT(compared, 10000);
+  EXPECT_LT(mis, 1e-12);
+
+  // uniform stress: in equilibrium on every grain whose neighbours and itself use only
+  // shared interpolations of intact facets (two layers from a crack or the surface)
+  const int n = (int) c.poly.size();
+  std::vector<bool> edge(n, false);
+  std::vector<std::map<long, Vec3>> g(n);
+  for (int i = 0; i < n; i++)
+    for (int f = 0; f < (int) c.poly[i].faces.size(); f++) {
+      const long tag = c.poly[i].faces[f].tag;
+      if (tag > 0) g[i][tag - 1] = W[i].g[f];
+      if (!W[i].two_sided[f]) edge[i] = true;    // a surface face, a cut or one-sided facet
+    }
+  double worst = 0.0, scale = 0.0;
+  int checked = 0;
+  for (int j = 0; j < n; j++) {
+    bool in = !edge[j];
+    for (const auto &kv : g[j]) in = in && !edge[kv.first];
+    if (!in) continue;
+    Vec3 r = Vec3::Zero();
+    for (const auto &kv : g[j]) {
+      r += kv.second - g[kv.first].at(j);
+      scale = std::max(scale, kv.second.norm());
+    }
+    worst = std::max(worst, r.norm());
+    checked++;
+  }
+  std::printf("cracked: %d grains in equilibrium checked, worst %.2e\n", checked, worst / scale);
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 1e-10 * scale);
+}
+
+TEST(Estimator, WithoutTheRingRuleCrackedFacetsAreNotShared)
+{
+  // the control: each grain dropping only its own broken partners from its rings, the two
+  // sides of a facet next to a crack interpolate differently (what the rule prevents)
+  const Cells &c = box_cells();
+  const std::vector<EstimatorWeights> W = cracked_weights(c, crack(c, 12, 5, false));
+  int compared = 0;
+  const double mis = shared_mismatch(c, W, &compared);
+  std::printf("own broken partners only: worst interpolation mismatch %.2e\n", mis);
+  EXPECT_GT(mis, 1e-3);
 }

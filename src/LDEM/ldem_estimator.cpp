@@ -17,6 +17,15 @@ using namespace LDEM;
 EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
                                          double ring_tol)
 {
+  EstimatorInput in;
+  in.ring_tol = ring_tol;
+  return estimator_weights(poly, h, in);
+}
+
+EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
+                                         const EstimatorInput &in)
+{
+  const double ring_tol = in.ring_tol;
   EstimatorWeights W;
   const int nf = (int) poly.faces.size();
   W.g.assign(nf, Vec3::Zero());
@@ -32,7 +41,20 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
   W.volume = V;
   if (!(V > 0.0)) return W;
 
-  auto interior = [&](int f) { return poly.faces[f].tag > 0 && h[f] > 0.0 && fp[f].area > 0.0; };
+  if (in.cut && (int) in.cut->size() != nf) return W;
+  auto interior = [&](int f) {
+    return poly.faces[f].tag > 0 && h[f] > 0.0 && fp[f].area > 0.0 && !(in.cut && (*in.cut)[f]);
+  };
+  auto dropped = [&](int f, int l) {
+    if (!in.drop) return false;
+    for (const auto &p : *in.drop)
+      if (p.first == f && p.second == l) return true;
+    return false;
+  };
+  if (in.psi) {
+    W.psi.assign(nf, {});
+    W.two_sided.assign(nf, 0);
+  }
   std::vector<Vec3> d(nf, Vec3::Zero());    // neighbour nucleus - own nucleus
   Mat3 M = Mat3::Zero();
   for (int f = 0; f < nf; f++)
@@ -59,8 +81,15 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
   auto one_sided = [&](int f) {
     const Vec3 v = Minv * (fp[f].centroid - P);
     const Vec3 An = fp[f].area * fp[f].normal;
+    double own = 1.0;
     for (int l = 0; l < nf; l++)
-      if (interior(l)) W.g[l] += ((fp[l].area / h[l]) * d[l].dot(v)) * An;
+      if (interior(l)) {
+        const double psi = (fp[l].area / h[l]) * d[l].dot(v);
+        W.g[l] += psi * An;
+        own -= psi;
+        if (in.psi) W.psi[f].push_back({(long) poly.faces[l].tag, psi});
+      }
+    if (in.psi) W.psi[f].push_back({0, own});
   };
 
   for (int f = 0; f < nf; f++) {
@@ -74,7 +103,8 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
     for (std::size_t k = 0; k < v.size(); k++) {
       const int a = v[k], b = v[(k + 1) % v.size()];
       for (int l : edges[{std::min(a, b), std::max(a, b)}])
-        if (l != f && interior(l) && std::find(ring.begin(), ring.end(), l) == ring.end())
+        if (l != f && interior(l) && !dropped(f, l) &&
+            std::find(ring.begin(), ring.end(), l) == ring.end())
           ring.push_back(l);
     }
     // members: this grain, the neighbour across f, the ring; positions relative to the
@@ -102,6 +132,13 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
     const Vec3 An = fp[f].area * fp[f].normal;
     W.g[f] += (0.5 + delta(1)) * An;
     for (int j = 0; j < (int) ring.size(); j++) W.g[ring[j]] += delta(2 + j) * An;
+    if (in.psi) {
+      W.two_sided[f] = 1;
+      W.psi[f].push_back({0, 0.5 + delta(0)});
+      W.psi[f].push_back({(long) poly.faces[f].tag, 0.5 + delta(1)});
+      for (int j = 0; j < (int) ring.size(); j++)
+        W.psi[f].push_back({(long) poly.faces[ring[j]].tag, delta(2 + j)});
+    }
     W.shared++;
   }
 

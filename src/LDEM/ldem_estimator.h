@@ -24,7 +24,15 @@
 
    Both interpolations reproduce affine fields, so the estimator is exact
    for them (sum_j d_ij (x) g_ij = V_i I on every grain, surface grains
-   included).  LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
+   included).
+
+   After ruptures: a broken facet is a surface face of both its grains
+   (EstimatorInput::cut), and a grain m leaves the ring of facet (i, k) if
+   either of the bonds (i, m) and (k, m) is broken (EstimatorInput::drop):
+   the ring then depends on both grains' broken facets, so i and k still
+   compute the same interpolation of their shared facet, and uniform stress
+   stays an equilibrium of every grain more than two layers from a crack or
+   the surface.  LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
 ------------------------------------------------------------------------- */
 
 #ifndef LDEM_ESTIMATOR_H
@@ -32,6 +40,7 @@
 
 #include "ldem_polyhedron.h"
 
+#include <utility>
 #include <vector>
 
 namespace LDEM {
@@ -44,6 +53,22 @@ struct EstimatorWeights {
   double residual = 0.0;  // max |sum_j d_ij (x) g_ij - V I| / V (round-off for a closed cell)
   double volume = 0.0;    // volume of the polyhedron
   bool ok = false;        // false: the interior faces do not span 3D (no estimate)
+  // with EstimatorInput::psi: per face, the interpolation of u at its centroid as
+  // (neighbour ID, weight) pairs, ID 0 for the grain itself, and whether it is the
+  // shared (two-sided) form
+  std::vector<std::vector<std::pair<long, double>>> psi;
+  std::vector<char> two_sided;
+};
+
+struct EstimatorInput {
+  double ring_tol = 1e-6;    // smallest singular value, relative to the largest, of a
+                             // facet's interpolation constraints for the shared form
+  // per face: the facet's bond is broken (the face counts as a surface face); may be null
+  const std::vector<char> *cut = nullptr;
+  // (f, l): face l's neighbour is no ring member of facet f (a broken bond between the
+  // neighbour across f and the neighbour across l); may be null
+  const std::vector<std::pair<int, int>> *drop = nullptr;
+  bool psi = false;          // fill EstimatorWeights::psi
 };
 
 /* Weights of one grain from its polyhedron (body frame, faces tagged with
@@ -52,6 +77,8 @@ struct EstimatorWeights {
    of a facet's interpolation constraints for the shared form. */
 EstimatorWeights estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
                                    double ring_tol = 1e-6);
+EstimatorWeights estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
+                                   const EstimatorInput &in);
 
 }    // namespace LDEM
 
