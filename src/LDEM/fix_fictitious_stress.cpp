@@ -40,7 +40,10 @@ using LDEM::lsq::ACC_M;
 using LDEM::lsq::NACC;
 using LDEM::lsq::NACC1;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
-static constexpr int MI_OK = 9, MI_BROKEN = 10, NMI = 11;
+// (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN)
+static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, NMI = 12;
+// the broken-partner lists travel in slices of this many IDs (stages 7 and 8)
+static constexpr int NSLICE = 16;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
 // weights (a split facet, a partner outside the group); pass 2, only for grains that
 // have either, the least-squares sums T (9) and M (9)
@@ -67,7 +70,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0), check_mode(-1), check_iter(60), check_done(0),
     check_ratio(0.0), check_dtc(0.0),
-    nmax(0), acc(nullptr), minv(nullptr), stale(nullptr), cache_ok(0), cache_natoms(-1),
+    nmax(0), acc(nullptr), minv(nullptr), stale(nullptr), wb_init(0), ereleased(0.0),
+    nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
     sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), fused_ready(0), fused_facets(0), avec(nullptr), bond(nullptr)
@@ -169,7 +173,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   extscalar = 1;
   energy_global_flag = 1;
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 6;
   extvector = 0;
   global_freq = 1;
   virial_global_flag = virial_peratom_flag = 1;
@@ -177,12 +181,11 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
   comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 6 : 6);
   comm_reverse = nacc;
-  // the least-squares forms keep each grain's M^-1 with the grain
-  if (fmode != FORCE_SYMMETRIC) {
-    maxexchange = NMI;
-    FixFictitiousStress::grow_arrays(atom->nmax);
-    atom->add_callback(Atom::GROW);
-  }
+  // the least-squares forms keep each grain's M^-1 with the grain, the symmetric form the
+  // count of broken bonds its weights were made with
+  maxexchange = NMI;
+  FixFictitiousStress::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
 
   if (comm->me == 0 && ti_nu12_fraction(ti) > 0.95)
     error->warning(FLERR,
@@ -243,12 +246,15 @@ void FixFictitiousStress::init()
   // average the facet data; the symmetric form's first pass) in its own pass over the bonds
   bond->fict = this;
   fused_ready = fused_facets = 0;
-  if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on)
-    error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds: grains "
-                   "with broken facets use the least-squares estimator, whose forces are not in "
-                   "equilibrium under uniform stress; this lowers the strength (Asan gneiss "
-                   "UCS at beta = 0: 80 instead of 167 MPa). Use force average (the default) "
-                   "for strength");
+  if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on &&
+      E_R > ti_min_eigenvalue(C))
+    error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds and "
+                   "E_R = {:.4g} above the smallest eigenvalue {:.4g} of the TI stiffness: "
+                   "C - E_R I is then negative for some strains, and around broken facets, "
+                   "where the lattice no longer holds it, the grains' energy is indefinite "
+                   "(Asan gneiss UCS at beta = 0: 88 MPa at E_R = E2 against 153 MPa at "
+                   "E_R = 34 GPa). Use E_R <= {:.4g} for fracture",
+                   E_R, ti_min_eigenvalue(C), ti_min_eigenvalue(C));
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC) {
     // the total stiffness is lattice (E_R) + fictitious (C - E_R I): positive definite if
     // E_R <= lambda_min(C); above, the fictitious part is negative for some strains and
@@ -293,7 +299,7 @@ void FixFictitiousStress::grow()
     memory->destroy(ts);
     memory->destroy(stale);
     memory->create(acc, nmax, nacc, "fictitious-stress:acc");
-    if (fmode != FORCE_SYMMETRIC) memory->create(stale, nmax, "fictitious-stress:stale");
+    memory->create(stale, nmax, "fictitious-stress:stale");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
     if (fmode == FORCE_SYMMETRIC) memory->create(ts, nmax, NTS, "fictitious-stress:ts");
@@ -340,6 +346,13 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
   // from the setup force evaluation on)
   if (fmode == FORCE_SYMMETRIC) {
     bond->ensure_records();
+    if (!wb_init) {
+      // the records' weights were made with no broken bond or (restart) are the re-solved
+      // ones of the present damage: a grain with broken bonds is re-solved at its first
+      // step, to the same weights
+      for (int i = 0; i < atom->nlocal; i++) minv[i][MI_WBROKEN] = 0.0;
+      wb_init = 1;
+    }
     setup_weights();
     // the bond loop of this setup made its sums before the weights were set
     fused_ready = 0;
@@ -770,40 +783,115 @@ void FixFictitiousStress::update_lsq_cache()
 }
 
 /* ----------------------------------------------------------------------
-   symmetric form, once per new set of bonds: every grain computes the
-   estimator weights of its facets from its own polyhedron
-   (LDEM::estimator_weights, body frame) and hands each to the bond record
-   of that facet, wherever the record is stored (one face slot per round of
-   forward communication, as the bond style stores its records).
+   symmetric form: the IDs of every grain's broken partners (blist, local
+   grains and ghosts).  Each rank lists the broken bonds of its bond list on
+   the ends it keeps; with newton bond the ghosts' lists go to their owners
+   (stage 7), then the owners' full lists to all ghosts (stage 8), in slices
+   of NSLICE IDs.
 ------------------------------------------------------------------------- */
 
-void FixFictitiousStress::setup_weights()
+void FixFictitiousStress::broken_lists()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  double **bondstore = bond->history()->bondstore;
+  blist.assign(nall, {});
+  for (int n = 0; n < neighbor->nbondlist; n++) {
+    if (bondlist[n][2] <= 0 || bondstore[n][REC_STATE] == BOND_INTACT) continue;
+    const int a = bondlist[n][0], b = bondlist[n][1];
+    if (newton || a < nlocal) blist[a].push_back(tag[b]);
+    if (newton || b < nlocal) blist[b].push_back(tag[a]);
+  }
+  auto slices = [&](int i0, int i1) {
+    int mine = 0, all = 0;
+    for (int i = i0; i < i1; i++) mine = MAX(mine, (int) blist[i].size());
+    MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MAX, world);
+    return (all + NSLICE - 1) / NSLICE;
+  };
+  if (newton) {
+    const int nr = slices(nlocal, nall);
+    comm_stage = 7;
+    for (comm_round = 0; comm_round < nr; comm_round++) comm->reverse_comm(this, NSLICE);
+  }
+  const int nf = slices(0, nlocal);
+  for (int i = nlocal; i < nall; i++) blist[i].clear();
+  comm_stage = 8;
+  for (comm_round = 0; comm_round < nf; comm_round++) comm->forward_comm(this, NSLICE);
+  comm_stage = 0;
+  comm_round = 0;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form: the estimator weights of grains (LDEM::estimator_weights,
+   body frame), computed by each grain from its own polyhedron and handed to
+   the bond record of each facet, wherever the record is stored (one face
+   slot per round of forward communication, as the bond style stores its
+   records).  Broken facets are surface faces, and a facet's ring leaves out
+   the grains whose bond to either side is broken (blist of the grain and of
+   its neighbours).  after_rupture = 0: every grain, once per new set of
+   bonds (records without weights); 1: the grains flagged in solved[].
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::setup_weights(int after_rupture)
 {
   auto hist = bond->history();
-  int pending = 0;
-  {
+  const int nlocal = atom->nlocal;
+  if (!after_rupture) {
+    int pending = 0;
     double **bondstore = hist->bondstore;
     int **bondlist = neighbor->bondlist;
     for (int n = 0; n < neighbor->nbondlist && !pending; n++)
-      if (bondlist[n][2] > 0 &&
-          (bondstore[n][REC_GOKA] < 0.0 || bondstore[n][REC_GOKB] < 0.0))
+      if (bondlist[n][2] > 0 && (bondstore[n][REC_GOKA] < 0.0 || bondstore[n][REC_GOKB] < 0.0))
         pending = 1;
+    int any = 0;
+    MPI_Allreduce(&pending, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) return;
+    broken_lists();
+    solved.assign(nlocal, 1);
   }
-  int any = 0;
-  MPI_Allreduce(&pending, &any, 1, MPI_INT, MPI_MAX, world);
-  if (!any) return;
 
   hist->pre_exchange();    // the working copy of the records back to the atoms
-  const int nlocal = atom->nlocal;
   tagint *tag = atom->tag;
   std::vector<EstimatorWeights> W(nlocal);
   bigint st[4] = {0, 0, 0, 0}, wstats[4];    // cells, failed cells, shared, one-sided facets
   double resid = 0.0;
   int nfmax = 0;
+  std::vector<char> cut;
+  std::vector<std::pair<int, int>> drop;
+  auto broken = [&](int i, tagint t) {
+    for (tagint b : blist[i])
+      if (b == t) return true;
+    return false;
+  };
   for (int i = 0; i < nlocal; i++) {
+    if (!solved[i]) continue;
     const auto &sh = avec->shape[i];
-    W[i] = estimator_weights(sh.poly, sh.h);
-    nfmax = MAX(nfmax, (int) sh.poly.faces.size());
+    const auto &faces = sh.poly.faces;
+    const int nf = (int) faces.size();
+    EstimatorInput in;
+    {
+      cut.assign(nf, 0);
+      drop.clear();
+      for (int f = 0; f < nf; f++) {
+        if (faces[f].tag <= 0) continue;
+        cut[f] = broken(i, faces[f].tag);
+        const int k = atom->map(faces[f].tag);
+        if (cut[f] || k < 0 || blist[k].empty()) continue;
+        for (int l = 0; l < nf; l++)
+          if (l != f && faces[l].tag > 0 && broken(k, faces[l].tag)) drop.push_back({f, l});
+      }
+      in.cut = &cut;
+      in.drop = &drop;
+      // a grain with broken facets keeps an estimate only if it is well conditioned, as
+      // for the least-squares forms (cond/broken)
+      in.cond_max = blist[i].empty() ? condmax : MIN(condmax, condbroken);
+    }
+    W[i] = estimator_weights(sh.poly, sh.h, in);
+    minv[i][MI_WBROKEN] = (double) blist[i].size();
+    nfmax = MAX(nfmax, nf);
     if (!(atom->mask[i] & groupbit)) continue;
     st[0]++;
     if (!W[i].ok) st[1]++;
@@ -832,6 +920,7 @@ void FixFictitiousStress::setup_weights()
   for (int r = 0; r < nf_all; r++) {
     for (int i = 0; i < nall; i++) wbuf[i][0] = 0.0;
     for (int i = 0; i < nlocal; i++) {
+      if (!solved[i]) continue;
       const auto &faces = avec->shape[i].poly.faces;
       if (r >= (int) faces.size() || faces[r].tag <= 0) continue;
       wbuf[i][0] = ubuf((tagint) faces[r].tag).d;
@@ -851,18 +940,134 @@ void FixFictitiousStress::setup_weights()
   }
   comm_stage = 0;
   // an end that found no face towards its partner has no weights
-  for (int s = 0; s < nlocal; s++)
-    for (int m = 0; m < atom->num_bond[s]; m++)
-      for (int idx : {(int) REC_GOKA, (int) REC_GOKB})
-        if (hist->get_atom_value(s, m, idx) < 0.0) hist->update_atom_value(s, m, idx, 0.0);
+  if (!after_rupture)
+    for (int s = 0; s < nlocal; s++)
+      for (int m = 0; m < atom->num_bond[s]; m++)
+        for (int idx : {(int) REC_GOKA, (int) REC_GOKB})
+          if (hist->get_atom_value(s, m, idx) < 0.0) hist->update_atom_value(s, m, idx, 0.0);
   memory->destroy(wbuf);
   wbuf = nullptr;
   hist->post_neighbor();
 
-  if (comm->me == 0)
+  if (comm->me == 0 && !after_rupture)
     utils::logmesg(lmp, "Fix fictitious-stress {}: estimator weights of {} grains ({} without "
                    "an estimate); {} facet sides shared, {} one-sided\n", id, wstats[0], wstats[1],
                    wstats[2], wstats[3]);
+  if (after_rupture) nresolved += wstats[0];
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, at a step where grains have new broken bonds (stale[]):
+   those grains and their bonded neighbours (whose facets' rings may lose a
+   grain) get new weights.  The energy each had under its old weights (all
+   its bonds, the just-broken ones included, at the present state) minus
+   its energy under the new ones is the fictitious energy the ruptures
+   release (wold[], finished by compute_symmetric()).  Returns 1 if any
+   grain was re-solved.
+------------------------------------------------------------------------- */
+
+int FixFictitiousStress::resolve_after_ruptures()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  double **x = atom->x;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
+
+  // the energies under the old weights: pass 1 over every bond, broken or not
+  for (int i = 0; i < nall; i++)
+    for (int k = SYM_S; k < SYM_S + 9; k++) acc[i][k] = 0.0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (!(mask[a] & mask[b] & groupbit)) continue;
+    record::order_ends(tag, a, b);
+    const double *rec = bondstore[n];
+    double uA[3], uB[3];
+    lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
+    for (int e = 0; e < 2; e++) {
+      const int i = e ? b : a;
+      if (!(newton || i < nlocal) || rec[e ? REC_GOKB : REC_GOKA] != 1.0) continue;
+      const double *u = e ? uB : uA, *g = rec + (e ? REC_GB : REC_GA);
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) acc[i][SYM_S + 3 * p + q] += u[p] * g[q];
+    }
+  }
+  if (newton) {
+    comm_stage = 4;
+    comm->reverse_comm(this);
+  }
+  comm_stage = 6;
+  comm->forward_comm(this);    // the stale flags of the ghosts
+  comm_stage = 0;
+  broken_lists();
+
+  // the grains to re-solve: new broken bonds, or a bonded neighbour with new ones
+  solved.assign(nlocal, 0);
+  wold.assign(nlocal, 0.0);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    int s = stale[i] != 0.0;
+    for (const auto &f : avec->shape[i].poly.faces) {
+      if (s) break;
+      if (f.tag <= 0) continue;
+      const int k = atom->map(f.tag);
+      s = k >= 0 && stale[k] != 0.0;
+    }
+    if (!s) continue;
+    solved[i] = 1;
+    const double V = avec->volume[i], iV = 0.5 / V, *SG = acc[i] + SYM_S;
+    double e[9], sg[9];
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
+    ti_stress(C, avec->axis[i], e, E_R, sg);
+    for (int k = 0; k < 9; k++) wold[i] += 0.5 * V * e[k] * sg[k];
+  }
+  setup_weights(1);
+  return 1;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, pass 1 in this fix's own loop (when the bond loop did not
+   make it, or the weights changed after it did): the same sums in the same
+   order as BondRBSNAniso's fused loop
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::symmetric_pass1()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  double **x = atom->x;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
+  const int frac = bond->fracture_on;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    const double *rec = bondstore[n];
+    lsq::sym::tally(rec, mask[a] & groupbit, mask[b] & groupbit,
+                    frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
+                    (newton || a < nlocal) ? acc[a] : nullptr,
+                    (newton || b < nlocal) ? acc[b] : nullptr);
+  }
+  if (newton) {
+    comm_stage = 2;
+    comm->reverse_comm(this);    // pass 1: 11 values per grain
+    comm_stage = 0;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -890,31 +1095,36 @@ void FixFictitiousStress::compute_symmetric()
   // pass 1: V eps = sym(sum u (x) g) of every grain whose bonds all have weights; usually
   // made by bond_style rbsn/aniso in its own loop (begin_tally(), fused_ready), the same
   // sums in the same order
-  if (!fused_ready) {
-    for (int i = 0; i < nall; i++)
-      for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
-    for (int n = 0; n < nbondlist; n++) {
-      if (bondlist[n][2] <= 0) continue;
-      int a = bondlist[n][0], b = bondlist[n][1];
-      record::order_ends(tag, a, b);
-      const double *rec = bondstore[n];
-      lsq::sym::tally(rec, mask[a] & groupbit, mask[b] & groupbit,
-                      frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
-                      (newton || a < nlocal) ? acc[a] : nullptr,
-                      (newton || b < nlocal) ? acc[b] : nullptr);
-    }
-  }
-  fused_ready = 0;
-  if (newton) {
+  if (!fused_ready) symmetric_pass1();
+  else if (newton) {
     comm_stage = 2;
     comm->reverse_comm(this);    // pass 1: 11 values per grain
+  }
+  fused_ready = 0;
+
+  // bonds broken since a grain's weights were made: the weights of the grain and of its
+  // neighbours are re-solved with the broken facets as surface faces, and pass 1 made again
+  int resolved = 0;
+  if (frac) {
+    int nst = 0, any = 0;
+    for (int i = 0; i < nlocal; i++) {
+      stale[i] = (mask[i] & groupbit) && acc[i][SYM_BROKEN] != minv[i][MI_WBROKEN];
+      nst += stale[i] != 0.0;
+    }
+    MPI_Allreduce(&nst, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any) {
+      resolved = resolve_after_ruptures();
+      symmetric_pass1();
+      // the records were rebuilt: the pointers of this function are read again below
+      bondstore = bond->history()->bondstore;
+    }
   }
 
   // pass 2, only where needed: the least-squares sums of damaged grains (flagged in
   // ts[][TS_MODE], forwarded so that ghost ends are summed too)
   int ndamaged = 0;
   for (int i = 0; i < nlocal; i++) {
-    const int dmg = (mask[i] & groupbit) && (acc[i][SYM_BROKEN] > 0.0 || acc[i][SYM_BAD] > 0.0);
+    const int dmg = (mask[i] & groupbit) && acc[i][SYM_BAD] > 0.0;
     ts[i][TS_MODE] = dmg ? 1.0 : 0.0;
     ndamaged += dmg;
   }
@@ -948,16 +1158,18 @@ void FixFictitiousStress::compute_symmetric()
 
   bigint skipped = 0, lsq = 0;
   elocal = 0.0;
+  double erel = 0.0;    // energy released by this step's re-solves (old minus new)
   for (int i = 0; i < nlocal; i++) {
     double *T = ts[i];
     for (int k = 0; k < NTS; k++) T[k] = 0.0;
     for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
     if (!(mask[i] & groupbit)) continue;
+    if (resolved && solved[i]) erel += wold[i];
     const double *A = acc[i];
     const double V = avec->volume[i];
     double e[9], s[9], Mi[9];
     int est = EST_SHARED;
-    if (A[SYM_BROKEN] > 0.0 || A[SYM_BAD] > 0.0) {
+    if (A[SYM_BAD] > 0.0) {
       est = EST_LSQ;
       const double cmax = A[SYM_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
       const double *TL = A + SYM_S, *ML = A + SYM_S + 9;
@@ -976,7 +1188,10 @@ void FixFictitiousStress::compute_symmetric()
         for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
     }
     ti_stress(C, avec->axis[i], e, E_R, s);
-    for (int k = 0; k < 9; k++) elocal += 0.5 * V * e[k] * s[k];
+    double wi = 0.0;
+    for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
+    elocal += wi;
+    if (resolved && solved[i]) erel -= wi;
     // the fictitious stress in the lab frame (sf: the facet tractions of the rupture
     // check), and T = R s R^T, or R s R^T R V M^-1 R^T for least squares
     const double *R = rot[i];
@@ -997,6 +1212,11 @@ void FixFictitiousStress::compute_symmetric()
   }
   nskipped = skipped;
   nlsq = lsq;
+  if (resolved) {
+    double all = 0.0;
+    MPI_Allreduce(&erel, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+    ereleased += all;
+  }
   fwd_sigma = frac;
   comm->forward_comm(this);    // ts: 10 values per grain (+ 6 of sf with fracture)
 }
@@ -1343,6 +1563,8 @@ double FixFictitiousStress::compute_vector(int k)
 {
   if (k == 2) return check_ratio;
   if (k == 3) return check_dtc;
+  if (k == 4) return ereleased;
+  if (k == 5) return (double) nresolved;
   // this rank's counts of the last step, summed only when asked for
   bigint mine = k == 0 ? nskipped : nlsq, all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -1364,6 +1586,14 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
   }
   if (comm_stage == 6) {
     for (int i = 0; i < n; i++) buf[m++] = stale[list[i]];
+    return m;
+  }
+  if (comm_stage == 8) {
+    for (int i = 0; i < n; i++) {
+      const auto &l = blist[list[i]];
+      for (int k = comm_round * NSLICE; k < (comm_round + 1) * NSLICE; k++)
+        buf[m++] = ubuf(k < (int) l.size() ? l[k] : (tagint) 0).d;
+    }
     return m;
   }
   if (fmode == FORCE_SYMMETRIC) {
@@ -1396,6 +1626,14 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
   }
   if (comm_stage == 6) {
     for (int i = first; i < first + n; i++) stale[i] = buf[m++];
+    return;
+  }
+  if (comm_stage == 8) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < NSLICE; k++) {
+        const tagint t = (tagint) ubuf(buf[m++]).i;
+        if (t > 0) blist[i].push_back(t);
+      }
     return;
   }
   if (fmode == FORCE_SYMMETRIC) {
@@ -1434,6 +1672,14 @@ void FixFictitiousStress::reverse_range(int &k0, int &k1) const
 int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 {
   int k0, k1, m = 0;
+  if (comm_stage == 7) {
+    for (int i = first; i < first + n; i++) {
+      const auto &l = blist[i];
+      for (int k = comm_round * NSLICE; k < (comm_round + 1) * NSLICE; k++)
+        buf[m++] = ubuf(k < (int) l.size() ? l[k] : (tagint) 0).d;
+    }
+    return m;
+  }
   reverse_range(k0, k1);
   for (int i = first; i < first + n; i++)
     for (int k = k0; k < k1; k++) buf[m++] = acc[i][k];
@@ -1442,6 +1688,15 @@ int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
 
 void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
 {
+  if (comm_stage == 7) {
+    int m = 0;
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < NSLICE; k++) {
+        const tagint t = (tagint) ubuf(buf[m++]).i;
+        if (t > 0) blist[list[i]].push_back(t);
+      }
+    return;
+  }
   int k0, k1;
   reverse_range(k0, k1);
   int m = 0;

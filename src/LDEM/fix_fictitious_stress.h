@@ -35,6 +35,8 @@ FixStyle(fictitious-stress,FixFictitiousStress);
 #include "fix.h"
 #include "ldem_ti.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixFictitiousStress : public Fix {
@@ -89,9 +91,18 @@ class FixFictitiousStress : public Fix {
                       // sums where needed (LDEM::lsq layout), or the symmetric form's
                       // sums (LDEM::lsq::sym layout)
   double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
-                      // 1 if usable (1), the broken bonds it was made with (1); moves with
-                      // the grain (exchange, sort)
-  double *stale;      // per grain: 1 where minv is out of date (this step's pass 2)
+                      // 1 if usable (1), the broken bonds it was made with (1); symmetric
+                      // form: the broken bonds its weights were made with (MI_WBROKEN);
+                      // moves with the grain (exchange, sort)
+  double *stale;      // per grain: 1 where minv is out of date (this step's pass 2), or
+                      // (symmetric form) where the broken bonds changed since the weights
+  int wb_init;        // symmetric form: minv's MI_WBROKEN set (first setup)
+  std::vector<std::vector<tagint>> blist;    // per grain: IDs of its broken partners
+  std::vector<char> solved;      // per local grain: weights re-solved this step
+  std::vector<double> wold;      // ... and its energy before
+  double ereleased;   // fictitious energy released by ruptures (symmetric form, all ranks)
+  bigint nresolved;   // grains whose weights were re-solved after ruptures (all ranks)
+  int comm_round;     // stages 7 and 8: which slice of the broken-partner lists
   int cache_ok;       // minv holds every grain's matrix (0 after a setup)
   bigint cache_natoms;    // the number of grains it was made for (a split changes it)
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
@@ -102,7 +113,8 @@ class FixFictitiousStress : public Fix {
   double **wbuf;      // per grain, while the weights are handed to the bond records
   int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
                       // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
-                      // 3 its damage flags, 5 the M sums, 6 the stale flags
+                      // 3 its damage flags, 5 the M sums, 6 the stale flags, 7 and 8 the
+                      // broken-partner lists (reverse to the owners, forward to the ghosts)
   int nacc;           // accumulator values per grain
   int fwd_sigma;      // symmetric form: the forward communication also carries sf
   bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
@@ -122,7 +134,10 @@ class FixFictitiousStress : public Fix {
   void compute_strain_and_stress();
   void update_lsq_cache();
   void reverse_range(int &k0, int &k1) const;
-  void setup_weights();
+  void setup_weights(int after_rupture = 0);
+  void broken_lists();
+  void symmetric_pass1();
+  int resolve_after_ruptures();
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
   void tally_symmetric(double **S);

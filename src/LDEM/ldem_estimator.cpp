@@ -65,6 +65,7 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
   Eigen::SelfAdjointEigenSolver<Mat3> es(M);
   const Vec3 ev = es.eigenvalues();
   if (!(ev(0) > 1e-12 * ev(2))) return W;
+  if (!(ev.norm() * ev.cwiseInverse().norm() <= in.cond_max)) return W;
   const Mat3 Minv = M.inverse();
 
   // faces across each edge
@@ -129,6 +130,11 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
     }
     Eigen::Vector4d b(0.0, t(0), t(1), t(2));
     const Eigen::VectorXd delta = svd.solve(b);    // least-norm correction of (1/2, 1/2, 0...)
+    if (!(delta.cwiseAbs().maxCoeff() <= in.delta_max)) {
+      W.one_sided++;
+      one_sided(f);
+      continue;
+    }
     const Vec3 An = fp[f].area * fp[f].normal;
     W.g[f] += (0.5 + delta(1)) * An;
     for (int j = 0; j < (int) ring.size(); j++) W.g[ring[j]] += delta(2 + j) * An;

@@ -68,6 +68,14 @@ struct EstimatorInput {
   // (f, l): face l's neighbour is no ring member of facet f (a broken bond between the
   // neighbour across f and the neighbour across l); may be null
   const std::vector<std::pair<int, int>> *drop = nullptr;
+  // the largest Frobenius condition number |M| |M^-1| of the grain's least-squares matrix
+  // M = sum A/h d (x) d over its interior faces (the one-sided interpolation amplifies
+  // the nuclei's noise by up to this much); above it the grain gets no weights
+  double cond_max = 1e12;
+  // the largest correction |delta| of a shared interpolation: a ring that needs more
+  // (nearly degenerate, as after ruptures) amplifies the nuclei's displacements, and its
+  // facet takes the one-sided form (both sides decide alike: they solve the same problem)
+  double delta_max = 5.0;
   bool psi = false;          // fill EstimatorWeights::psi
 };
 
