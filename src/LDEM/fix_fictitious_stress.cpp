@@ -1012,6 +1012,12 @@ int FixFictitiousStress::resolve_after_ruptures()
   wold.assign(nlocal, 0.0);
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    if (acc[i][SYM_BAD] > 0.0) {
+      // a grain with split facets or partners outside the group keeps the least-squares
+      // estimate (its polyhedron's faces are not all bonds with weights)
+      minv[i][MI_WBROKEN] = acc[i][SYM_BROKEN];
+      continue;
+    }
     int s = stale[i] != 0.0;
     for (const auto &f : avec->shape[i].poly.faces) {
       if (s) break;
