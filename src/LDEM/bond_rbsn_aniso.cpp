@@ -38,7 +38,8 @@ using namespace LDEM;
 
 BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     Bond(_lmp), E(nullptr), alpha(nullptr), breakable(nullptr), strength(nullptr),
-    contact(nullptr), fracture_on(0), nbreak_local(0), defer_groupbit(0), bstate(nullptr),
+    contact(nullptr), fracture_on(0), nbreak_local(0), erelease_local(0.0), defer_groupbit(0),
+    bstate(nullptr),
     fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
@@ -612,6 +613,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
             bs[BS_IA] = rec[REC_IA];
             bs[BS_BEND] = fracture::bend_term(rec[REC_IA15], st.Ms, st.Mt);
             bs[BS_TWIST] = fracture::twist_term(rec[REC_IA15], st.Mn);
+            bs[BS_E] = ebond;
           } else {
             const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
                                                   st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
@@ -619,7 +621,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
               const double sv[3] = {st.dn, st.ds, st.dt};
               break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
               // from this step on the facet is a contact
+              const double espring = ebond;
               ebond = rbsn_contact(rec, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+              erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
             }
           }
         }
@@ -740,6 +744,20 @@ void BondRBSNAniso::break_deferred(int n, int a, int b, int mode, double Fn, con
   rbsn::matvec(rotmat[a], rec + REC_S, sl);
   rbsn::cross(nl, sl, tl);
   break_bond(n, a, b, mode, bstate[n] + BS_DN, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
+  // the spring's energy at this state (tallied this step) minus the new contact's, on a
+  // copy of the record (the contact updates its history when evaluated)
+  double r[REC_SIZE], F[3], TA[3], TB[3];
+  for (int k = 0; k < REC_SIZE; k++) r[k] = rec[k];
+  const int type = neighbor->bondlist[n][2];
+  const double ec =
+      rbsn_contact(r, contact[type], atom->x[a], atom->x[b], rotmat[a], rotmat[b], F, TA, TB);
+  erelease_local += (force->newton_bond ? 1.0 : local_share(a, b)) * (bstate[n][BS_E] - ec);
+}
+
+double BondRBSNAniso::local_share(int a, int b) const
+{
+  const int nlocal = atom->nlocal;
+  return 0.5 * ((a < nlocal ? 1.0 : 0.0) + (b < nlocal ? 1.0 : 0.0));
 }
 
 /* ----------------------------------------------------------------------

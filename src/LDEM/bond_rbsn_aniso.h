@@ -51,6 +51,10 @@ class BondRBSNAniso : public Bond {
   LDEM::ContactParams *contact;    // the frictional contact of a broken facet
   int fracture_on;                 // any breakable type: the FRAC loop runs
   bigint nbreak_local;             // ruptures computed on this rank since the style was created
+  // energy the ruptures computed on this rank released: the spring energy at the rupture
+  // state minus the new contact's (its share where newton bond is off and the bond crosses
+  // ranks), since the style was created
+  double erelease_local;
 
   // fracture of bonds that also carry a fictitious force is decided by that
   // fix on the total facet force: it sets this group bit in its init()
@@ -59,9 +63,9 @@ class BondRBSNAniso : public Bond {
   // jump (3, facet frame, for the contact's history at rupture), the spring's normal force,
   // its shear force (3, lab frame), 1/A, and the criteria's moment terms
   // (LDEM::fracture::bend_term, twist_term): what the check on the total force needs
-  // without the facet frame
+  // without the facet frame, and the spring energy (for the energy a rupture releases)
   static constexpr int BS_DN = 0, BS_FN = 3, BS_T = 4, BS_IA = 7, BS_BEND = 8, BS_TWIST = 9,
-                       NBS = 10;
+                       BS_E = 10, NBS = 11;
   double **bstate;
   // rupture check of bond-list entry n (a: smaller ID) on the spring force
   // plus Ffict, the fictitious facet force on a (lab frame); hn: A n / 2 of a's facet
@@ -129,6 +133,8 @@ class BondRBSNAniso : public Bond {
                       const double *nl);
   void break_bond(int n, int a, int b, int mode, const double *st, double Fn, double Fs,
                   double Ft);
+  // the share of a bond's energy this rank tallies (as ev_tally)
+  double local_share(int a, int b) const;
   void store_records();
   void record_from_face(int, int, double *);
   void update_rotations();

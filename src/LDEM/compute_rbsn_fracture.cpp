@@ -24,14 +24,16 @@ ComputeRBSNFracture::ComputeRBSNFracture(LAMMPS *_lmp, int narg, char **arg) :
 {
   if (narg != 3) error->all(FLERR, "Illegal compute rbsn/fracture command: it takes no arguments");
   vector_flag = 1;
-  size_vector = 4;
-  extvector = 0;
-  vector = new double[4];
+  size_vector = 5;
+  extvector = -1;    // the counts intensive, the released energy extensive
+  extlist = new int[5]{0, 0, 0, 0, 1};
+  vector = new double[5];
 }
 
 ComputeRBSNFracture::~ComputeRBSNFracture()
 {
   delete[] vector;
+  delete[] extlist;
 }
 
 void ComputeRBSNFracture::init()
@@ -65,5 +67,7 @@ void ComputeRBSNFracture::compute_vector()
     else count[3] += 1.0;
   }
   count[2] = count[0] + count[1];
-  MPI_Allreduce(count, vector, 4, MPI_DOUBLE, MPI_SUM, world);
+  double mine[5] = {count[0], count[1], count[2], count[3], bond->erelease_local}, all[5];
+  MPI_Allreduce(mine, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < 5; k++) vector[k] = all[k];
 }

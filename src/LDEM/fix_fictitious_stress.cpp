@@ -1286,8 +1286,9 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     symmetric_pair(n, a, b, F1, F2, NA, NB);
     for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
     // rupture on the total facet force, with the facet's share of the fictitious stress
-    // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation);
-    // a failed facet gets no fictitious force
+    // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation).
+    // A facet that fails keeps its forces of this step, springs and fictitious: this
+    // step's energy function includes it (the weights are re-solved at the next step)
     if (FRAC) {
       const double *rec = bondstore[n];
       double nl[3], Fc[3];
@@ -1296,7 +1297,7 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
       Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
       Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
       Fc[2] = h * ((Sa[4] + Sb[4]) * nl[0] + (Sa[5] + Sb[5]) * nl[1] + (Sa[2] + Sb[2]) * nl[2]);
-      if (bond->check_deferred(n, a, b, Fc) != BOND_INTACT) continue;
+      bond->check_deferred(n, a, b, Fc);
     }
     if (NEWTON || a < nlocal) {
       for (int k = 0; k < 3; k++) {

@@ -183,9 +183,10 @@ def test_indefinite_stiffness_warning(box, tmp_path):
 
 def rupture_run(work, data, nprocs=1):
     """Asan gneiss at E_R = 34 GPa (below the smallest eigenvalue 34.2 GPa of C), bonds of
-    tensile strength 1 MPa, frictionless contacts: random velocities break about 13 bonds in
-    the first 1000 undamped steps; then no bond can break (strengths 1e20) for 3000 more.
-    Rows: step, tension ruptures, ebond, fictitious, total, released, re-solved grains."""
+    tensile strength 1 MPa, frictionless contacts: random velocities break about 15 bonds in
+    the first 1000 undamped steps; then no bond can break (strengths 1e20) for 2000 more.
+    Rows: step, tension ruptures, ebond, fictitious, total, fictitious energy released,
+    grain re-solves, spring energy released (compute rbsn/fracture)."""
     m = MATERIALS["asan"][0]
     script = HEAD + READ_DATA.format(file=str(data)) + f"""
 bond_style rbsn/aniso
@@ -200,21 +201,20 @@ compute ket all ke
 variable etot equal c_ket+c_er+ebond+f_fs
 velocity all create 2e16 4321 loop geom
 fix 1 all nve/grain
-thermo_style custom step c_fr[1] ebond f_fs v_etot f_fs[5] f_fs[6]
+thermo_style custom step c_fr[1] ebond f_fs v_etot f_fs[5] f_fs[6] c_fr[5]
 thermo_modify format float %.15g norm no
 run 0 post no
 timestep $(0.5*c_dt)
-thermo 100
+thermo 20
 run 1000
 bond_coeff * 34e9 sigma_t 1e20 c 1e20 phi 30 kc 1e8 phi_r 0
-thermo 20
-run 3000
+run 2000
 """
     res = run_lammps(script, work, nprocs=nprocs, timeout=900, name="in.ruptures")
     rows = []
     for line in res.stdout.split("\n"):
         w = line.split()
-        if len(w) == 7 and w[0].isdigit():
+        if len(w) == 8 and w[0].isdigit():
             try:
                 rows.append([float(v) for v in w])
             except ValueError:
@@ -222,29 +222,39 @@ run 3000
     return res, np.array(rows)
 
 
+def trend(steps, e):
+    """Change of the fitted linear trend of e over the rows, relative to its mean."""
+    slope = np.polyfit(steps, e, 1)[0]
+    return abs(slope) * (steps[-1] - steps[0]) / e.mean()
+
+
 def test_symmetric_after_ruptures(box, tmp_path):
     """Ruptures re-solve the weights of the cracked grains and their neighbours (broken
-    facets as surface faces); between ruptures the forces stay the exact gradient of the
-    energy: no drift over the 3000 steps after the last rupture (1e-4, as without cracks),
-    on 1 and 2 ranks alike (the same ruptures, energies within 1e-9).  The fictitious
-    energy the re-solves release is reported (f_fs[5]); the grains re-solved (f_fs[6])."""
+    facets as surface faces).  The energy balance closes across ruptures: kinetic +
+    lattice + fictitious + the energy the ruptures released (springs: compute
+    rbsn/fracture[5]; fictitious: the re-solves' change of the energy function, f_fs[5])
+    has no trend over the 3000 undamped steps (1e-4, as without cracks), while the total
+    without the released energy falls by more than 3e-3; between ruptures the forces are
+    the exact gradient.  2 ranks: the same ruptures, re-solves and energies (1e-9)."""
     d, data = box
     r1, rows1 = rupture_run(tmp_path, data)
     assert r1.returncode == 0, r1.output[-2000:]
     broken, resolved = rows1[-1, 1], rows1[-1, 6]
-    print(f"ruptures {broken:g}, grains re-solved {resolved:g}, released {rows1[-1, 5]:.3g} J")
+    print(f"ruptures {broken:g}, grain re-solves {resolved:g}, released: springs "
+          f"{rows1[-1, 7]:.3g} J, fictitious {rows1[-1, 5]:.3g} J")
     assert broken >= 5 and resolved >= 5 * broken
+    keep = rows1[:, 0] >= 100    # Verlet's offset from the all-kinetic start has settled
+    st, etot = rows1[keep, 0], rows1[keep, 4]
+    bal = etot + rows1[keep, 5] + rows1[keep, 7]
+    dt_tot, dt_bal = trend(st, etot), trend(st, bal)
+    print(f"trend: total {dt_tot:.2e}, total + released {dt_bal:.2e} "
+          f"(fluctuation {np.std(bal) / bal.mean():.2e})")
+    assert dt_tot > 3e-3
+    assert dt_bal < 1e-4, dt_bal
     after = rows1[rows1[:, 0] >= 1100]
-    assert np.all(after[:, 1] == broken) and np.all(after[:, 5] == rows1[-1, 5])
-    e = after[:, 4]
-    slope = np.polyfit(after[:, 0], e, 1)[0]
-    dr = abs(slope) * 3000 / e.mean()
-    print(f"after the ruptures: drift {dr:.2e}, fluctuation {np.std(e) / e.mean():.2e}")
-    assert dr < 1e-4, dr
-    # the released energy is of the order of the fictitious energy of the cracked grains
-    assert 0.0 < abs(rows1[-1, 5]) < 0.1 * rows1[-1, 4]
+    assert np.all(after[:, 1] == broken) and trend(after[:, 0], after[:, 4]) < 1e-4
     r2, rows2 = rupture_run(tmp_path, data, nprocs=2)
     assert r2.returncode == 0, r2.output[-2000:]
     assert rows2.shape == rows1.shape and np.all(rows2[:, 1] == rows1[:, 1])
     assert np.all(rows2[:, 6] == rows1[:, 6])
-    assert np.allclose(rows2[:, 2:6], rows1[:, 2:6], rtol=1e-9, atol=1e-12 * rows1[0, 4])
+    assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-9, atol=1e-12 * rows1[0, 4])
