@@ -362,3 +362,73 @@ TEST(RBSNKernel, LabFrameSumsAreTheBodyFrameLeastSquaresSums)
       for (int q = 0; q < 3; q++) EXPECT_NEAR(Gl[3 * p + q], G(p, q), 1e-12 * gs);
   }
 }
+
+// The symmetric form's first pass in the lab frame: R S R^T with S = sum u (x) g (body
+// frame of each end: u = R^T D - h n for A, -(R_B^T D - h n_B) for B, g the record's
+// weights), and the force pass's per-bond data (nuclei and rotated weights in the lab
+// frame); an end without valid weights is counted, not summed.
+TEST(RBSNKernel, SymmetricLabSumsAreTheBodyFrameSums)
+{
+  Pair P(0.3, 0.8);
+  for (int k = 0; k < 3; k++) {
+    P.rec[REC_PA + k] += 1e-3 * (k + 1);
+    P.rec[REC_PB + k] -= 7e-4 * (k + 2);
+    P.rec[REC_GA + k] = 0.3 + 0.1 * k;
+    P.rec[REC_GB + k] = -0.2 + 0.15 * k;
+  }
+  P.rec[REC_GOKA] = P.rec[REC_GOKB] = 1.0;
+  std::mt19937 gen(13);
+  for (int trial = 0; trial < 20; trial++) {
+    const Pose ps = random_pose(P, gen, 1e-2, 1e-4);
+    const double *rA = ps.rA, *rB = ps.rB;
+    double uA[3], uB[3];
+    lsq::nucleus_jumps(P.rec, ps.xA.data(), ps.xB.data(), rA, rB, uA, uB);
+    Eigen::Matrix3d SA, SB, RA, RB;
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        SA(p, q) = uA[p] * P.rec[REC_GA + q];
+        SB(p, q) = uB[p] * P.rec[REC_GB + q];
+        RA(p, q) = rA[3 * p + q];
+        RB(p, q) = rB[3 * p + q];
+      }
+    const Eigen::Matrix3d LA = RA * SA * RA.transpose(), LB = RB * SB * RB.transpose();
+    const double scale = std::max(LA.cwiseAbs().maxCoeff(), LB.cwiseAbs().maxCoeff());
+    ASSERT_GT(scale, 0.0);
+
+    double facet[6], F[3], TA[3], TB[3];
+    rbsn_bond(P.rec, P.E, P.alpha, ps.xA.data(), ps.xB.data(), rA, rB, ps.qA, ps.qB, F, TA, TB,
+              nullptr, facet);
+    double accA[lsq::sym::NACC1] = {0}, accB[lsq::sym::NACC1] = {0}, row[lsq::sym::NBOND];
+    lsq::sym::lab_tally(P.rec, facet + 3, true, true, false, ps.xA.data(), ps.xB.data(), rA, rB,
+                        accA, accB, -1.0, row);
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        EXPECT_NEAR(accA[3 * p + q], LA(p, q), 1e-12 * scale);
+        EXPECT_NEAR(accB[3 * p + q], LB(p, q), 1e-12 * scale);
+      }
+    EXPECT_EQ(row[lsq::sym::BOND_SIGN], -1.0);
+    // the per-bond data: nuclei x + R P, weights R g, A's normal
+    for (int k = 0; k < 3; k++) {
+      double na = ps.xA[k], nb = ps.xB[k], ga = 0, gb = 0, nl = 0;
+      for (int j = 0; j < 3; j++) {
+        na += rA[3 * k + j] * P.rec[REC_PA + j];
+        nb += rB[3 * k + j] * P.rec[REC_PB + j];
+        ga += rA[3 * k + j] * P.rec[REC_GA + j];
+        gb += rB[3 * k + j] * P.rec[REC_GB + j];
+        nl += rA[3 * k + j] * P.rec[REC_N + j];
+      }
+      EXPECT_NEAR(row[lsq::sym::BOND_NA + k], na, 1e-14);
+      EXPECT_NEAR(row[lsq::sym::BOND_NB + k], nb, 1e-14);
+      EXPECT_NEAR(row[lsq::sym::BOND_GA + k], ga, 1e-14);
+      EXPECT_NEAR(row[lsq::sym::BOND_GB + k], gb, 1e-14);
+      EXPECT_NEAR(row[lsq::sym::BOND_N + k], nl, 1e-14);
+    }
+    // a broken bond is counted and not summed; an end without weights counted as such
+    double a2[lsq::sym::NACC1] = {0}, b2[lsq::sym::NACC1] = {0};
+    lsq::sym::lab_tally(P.rec, facet + 3, true, true, true, ps.xA.data(), ps.xB.data(), rA, rB,
+                        a2, b2, 1.0, row);
+    EXPECT_EQ(a2[lsq::sym::ACC_BROKEN], 1.0);
+    EXPECT_EQ(a2[0], 0.0);
+    EXPECT_EQ(row[lsq::sym::BOND_SIGN], 0.0);
+  }
+}

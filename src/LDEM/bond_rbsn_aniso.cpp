@@ -582,13 +582,16 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     const int type = bondlist[n][2];
     if (type <= 0) {
       if (FICT == 2) ffacet[n][SIGN] = 0.0;
+      if (FICT == 3) ffacet[n][lsq::sym::BOND_SIGN] = 0.0;
       continue;
     }
     int a = bondlist[n][0], b = bondlist[n][1];
     const bool swapped = record::order_ends(tag, a, b);
     // force average of fix fictitious-stress: the spring kernel leaves the facet point and
     // normal of an intact bond where that fix reads them (the same values it would compute)
-    double *fc = FICT == 2 ? ffacet[n] : nullptr;
+    // (symmetric form: the facet normal, for its lab-frame sums)
+    double kf[6];
+    double *fc = FICT == 2 ? ffacet[n] : (FICT == 3 ? kf : nullptr);
     double ebond;
     if (!FRAC) {
       ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b],
@@ -649,11 +652,15 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], x[a][0] - x[b][0],
                    x[a][1] - x[b][1], x[a][2] - x[b][2]);
     if (FICT == 3) {
-      // the symmetric form's first pass, as FixFictitiousStress::compute_symmetric makes it
+      // the symmetric form's first pass and its force pass's data per bond, as
+      // FixFictitiousStress::symmetric_pass1 makes them (the normal from the spring kernel:
+      // an intact bond, so rbsn_bond computed it)
       const double *rec = bondstore[n];
-      lsq::sym::tally(rec, mask[a] & fbit, mask[b] & fbit, FRAC && rec[REC_STATE] != BOND_INTACT,
-                      x[a], x[b], rotmat[a], rotmat[b], (NEWTON || a < nlocal) ? facc[a] : nullptr,
-                      (NEWTON || b < nlocal) ? facc[b] : nullptr);
+      lsq::sym::lab_tally(rec, kf + 3, mask[a] & fbit, mask[b] & fbit,
+                          FRAC && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rotmat[a],
+                          rotmat[b], (NEWTON || a < nlocal) ? facc[a] : nullptr,
+                          (NEWTON || b < nlocal) ? facc[b] : nullptr, swapped ? -1.0 : 1.0,
+                          ffacet[n]);
     } else if (FICT) {
       const double *rec = bondstore[n];
       if (!(mask[a] & mask[b] & fbit)) {

@@ -27,6 +27,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -325,17 +326,24 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
   fused_ready = 1;
   *facet = nullptr;
   *mode = fmode == FORCE_SYMMETRIC ? 3 : (fmode == FORCE_AVERAGE ? 2 : 1);
-  if (fmode == FORCE_AVERAGE) {
-    const int nb = neighbor->nbondlist;
-    if (nb > maxfacets) {
-      maxfacets = nb + nb / 4 + 16;
-      memory->destroy(facets);
-      memory->create(facets, maxfacets, lsq::NFACET, "fictitious-stress:facets");
-    }
+  if (fmode == FORCE_AVERAGE || fmode == FORCE_SYMMETRIC) {
+    grow_facets();
     fused_facets = 1;
     *facet = facets;
   }
   return acc;
+}
+
+// the per-bond data of the force pass: facet data (force average, lsq::NFACET per bond)
+// or the symmetric form's (lsq::sym::NBOND per bond)
+void FixFictitiousStress::grow_facets()
+{
+  const int nb = neighbor->nbondlist;
+  if (nb <= maxfacets) return;
+  maxfacets = nb + nb / 4 + 16;
+  memory->destroy(facets);
+  memory->create(facets, maxfacets, fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET,
+                 "fictitious-stress:facets");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -988,15 +996,12 @@ int FixFictitiousStress::resolve_after_ruptures()
     if (!(mask[a] & mask[b] & groupbit)) continue;
     record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
-    double uA[3], uB[3];
-    lsq::nucleus_jumps(rec, x[a], x[b], rot[a], rot[b], uA, uB);
-    for (int e = 0; e < 2; e++) {
-      const int i = e ? b : a;
-      if (!(newton || i < nlocal) || rec[e ? REC_GOKB : REC_GOKA] != 1.0) continue;
-      const double *u = e ? uB : uA, *g = rec + (e ? REC_GB : REC_GA);
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++) acc[i][SYM_S + 3 * p + q] += u[p] * g[q];
-    }
+    // the lab-frame sums of pass 1 over this bond, whatever its state
+    double nla[3], row[lsq::sym::NBOND];
+    rbsn::matvec(rot[a], rec + REC_N, nla);
+    lsq::sym::lab_bond(rec, nla, x[a], x[b], rot[a], rot[b],
+                       (newton || a < nlocal) ? acc[a] + SYM_S : nullptr,
+                       (newton || b < nlocal) ? acc[b] + SYM_S : nullptr, row);
   }
   if (newton) {
     comm_stage = 4;
@@ -1028,10 +1033,11 @@ int FixFictitiousStress::resolve_after_ruptures()
     if (!s) continue;
     solved[i] = 1;
     const double V = avec->volume[i], iV = 0.5 / V, *SG = acc[i] + SYM_S;
-    double e[9], sg[9];
+    double e[9], sg[9], al[3];
     for (int p = 0; p < 3; p++)
       for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
-    ti_stress(C, avec->axis[i], e, E_R, sg);
+    rbsn::matvec(rot[i], avec->axis[i], al);
+    ti_stress(C, al, e, E_R, sg);
     for (int k = 0; k < 9; k++) wold[i] += 0.5 * V * e[k] * sg[k];
   }
   setup_weights(1);
@@ -1057,17 +1063,24 @@ void FixFictitiousStress::symmetric_pass1()
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
   const int frac = bond->fracture_on;
+  grow_facets();
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
+    if (bondlist[n][2] <= 0) {
+      facets[n][lsq::sym::BOND_SIGN] = 0.0;
+      continue;
+    }
     int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
+    const bool swapped = record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
-    lsq::sym::tally(rec, mask[a] & groupbit, mask[b] & groupbit,
-                    frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
-                    (newton || a < nlocal) ? acc[a] : nullptr,
-                    (newton || b < nlocal) ? acc[b] : nullptr);
+    double nla[3];
+    rbsn::matvec(rot[a], rec + REC_N, nla);
+    lsq::sym::lab_tally(rec, nla, mask[a] & groupbit, mask[b] & groupbit,
+                        frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
+                        (newton || a < nlocal) ? acc[a] : nullptr,
+                        (newton || b < nlocal) ? acc[b] : nullptr, swapped ? -1.0 : 1.0,
+                        facets[n]);
   }
   if (newton) {
     comm_stage = 2;
@@ -1173,7 +1186,8 @@ void FixFictitiousStress::compute_symmetric()
     if (resolved && solved[i]) erel += wold[i];
     const double *A = acc[i];
     const double V = avec->volume[i];
-    double e[9], s[9], Mi[9];
+    const double *R = rot[i];
+    double e[9], s[9], sl[9], Mi[9];
     int est = EST_SHARED;
     if (A[SYM_BAD] > 0.0) {
       est = EST_LSQ;
@@ -1185,24 +1199,27 @@ void FixFictitiousStress::compute_symmetric()
       }
       lsq++;
       double SL[9], G[9];
-      lsq::body_sums(TL, rot[i], SL);
+      lsq::body_sums(TL, R, SL);
       lsq_strain(SL, Mi, G, e);
+      ti_stress(C, avec->axis[i], e, E_R, s);
+      rbsn::rotate_tensor(R, s, sl);
     } else {
+      // the lab-frame sums R S R^T: the lab strain, the stress with the axis R a
       const double iV = 0.5 / V;
       const double *SG = A + SYM_SG;
       for (int p = 0; p < 3; p++)
         for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
+      double al[3];
+      rbsn::matvec(R, avec->axis[i], al);
+      ti_stress(C, al, e, E_R, sl);
+      for (int k = 0; k < 9; k++) s[k] = sl[k];
     }
-    ti_stress(C, avec->axis[i], e, E_R, s);
     double wi = 0.0;
     for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
     elocal += wi;
     if (resolved && solved[i]) erel -= wi;
     // the fictitious stress in the lab frame (sf: the facet tractions of the rupture
-    // check), and T = R s R^T, or R s R^T R V M^-1 R^T for least squares
-    const double *R = rot[i];
-    double sl[9];
-    rbsn::rotate_tensor(R, s, sl);
+    // check), and T = sigma (lab), or sigma R V M^-1 R^T for least squares
     to_voigt(sl, sf[i]);
     if (est == EST_SHARED) {
       for (int k = 0; k < 9; k++) T[k] = sl[k];
@@ -1266,64 +1283,93 @@ inline void FixFictitiousStress::symmetric_pair(int n, int a, int b, double *F1,
 
 template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symmetric()
 {
+  using namespace lsq::sym;
   double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
   double **x = atom->x;
   double **f = atom->f;
   double **torque = atom->torque;
-  tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
-  const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
-  double F1[3], F2[3], F[3], NA[3], NB[3], l[3], c[3];
+  double **bd = facets;    // per bond, from pass 1 (BOND_*: nuclei, rotated weights, normal)
+  constexpr int PREFETCH = 6;
 
   for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
-    if (FRAC && bondstore[n][REC_STATE] != BOND_INTACT) continue;
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        __builtin_prefetch(ts[j]);
+        __builtin_prefetch(x[j]);
+        __builtin_prefetch(f[j], 1);
+        __builtin_prefetch(torque[j], 1);
+      }
+    }
+    const double *r = bd[n];
+    const double sg = r[BOND_SIGN];
+    if (sg == 0.0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    symmetric_pair(n, a, b, F1, F2, NA, NB);
-    for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
+    if (sg < 0.0) std::swap(a, b);    // a: the record's A
+    const double *Ta = ts[a], *Tb = ts[b];
+    // the weight vectors (lab): the shared ones from pass 1, or A n for least squares
+    const double *gA = r + BOND_GA, *gB = r + BOND_GB;
+    double wA[3], wB[3];
+    if (Ta[TS_MODE] == EST_LSQ) {
+      const double area = bondstore[n][REC_AREA];
+      for (int k = 0; k < 3; k++) wA[k] = area * r[BOND_N + k];
+      gA = wA;
+    }
+    if (Tb[TS_MODE] == EST_LSQ) {
+      const double *rec = bondstore[n];
+      rbsn::matvec(rot[b], rec + REC_NB, wB);
+      for (int k = 0; k < 3; k++) wB[k] *= -rec[REC_AREA];
+      gB = wB;
+    }
+    // F1 = T_A g_A on A at B's nucleus (-F1 on B there); F2 = T_B g_B on B at A's nucleus
+    double F1[3], F2[3], F[3];
+    for (int k = 0; k < 3; k++) {
+      F1[k] = Ta[3 * k] * gA[0] + Ta[3 * k + 1] * gA[1] + Ta[3 * k + 2] * gA[2];
+      F2[k] = Tb[3 * k] * gB[0] + Tb[3 * k + 1] * gB[1] + Tb[3 * k + 2] * gB[2];
+      F[k] = F1[k] - F2[k];    // on A
+    }
     // rupture on the total facet force, with the facet's share of the fictitious stress
     // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation).
     // A facet that fails keeps its forces of this step, springs and fictitious: this
     // step's energy function includes it (the weights are re-solved at the next step)
     if (FRAC) {
-      const double *rec = bondstore[n];
-      double nl[3], Fc[3];
-      rbsn::matvec(bond->rotations()[a], rec + REC_N, nl);
-      const double *Sa = sf[a], *Sb = sf[b], h = 0.5 * rec[REC_AREA];
+      const double *nl = r + BOND_N;
+      const double *Sa = sf[a], *Sb = sf[b], h = 0.5 * bondstore[n][REC_AREA];
+      double Fc[3];
       Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
       Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
       Fc[2] = h * ((Sa[4] + Sb[4]) * nl[0] + (Sa[5] + Sb[5]) * nl[1] + (Sa[2] + Sb[2]) * nl[2]);
       bond->check_deferred(n, a, b, Fc);
     }
+    // torques: F1 at B's nucleus, F2 at A's (levers and products before the stores)
+    const double *NA = r + BOND_NA, *NB = r + BOND_NB, *xa = x[a], *xb = x[b];
+    const double lab[3] = {NB[0] - xa[0], NB[1] - xa[1], NB[2] - xa[2]};
+    const double laa[3] = {NA[0] - xa[0], NA[1] - xa[1], NA[2] - xa[2]};
+    const double lbb[3] = {NB[0] - xb[0], NB[1] - xb[1], NB[2] - xb[2]};
+    const double lba[3] = {NA[0] - xb[0], NA[1] - xb[1], NA[2] - xb[2]};
+    double c1[3], c2[3], c3[3], c4[3];
+    rbsn::cross(lab, F1, c1);
+    rbsn::cross(laa, F2, c2);
+    rbsn::cross(lbb, F1, c3);
+    rbsn::cross(lba, F2, c4);
     if (NEWTON || a < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[a][k] += F[k];
-        l[k] = NB[k] - x[a][k];
-      }
-      rbsn::cross(l, F1, c);
-      for (int k = 0; k < 3; k++) torque[a][k] += c[k];
-      for (int k = 0; k < 3; k++) l[k] = NA[k] - x[a][k];
-      rbsn::cross(l, F2, c);
-      for (int k = 0; k < 3; k++) torque[a][k] -= c[k];
+      double *fa = f[a], *ta = torque[a];
+      for (int k = 0; k < 3; k++) fa[k] += F[k];
+      for (int k = 0; k < 3; k++) ta[k] += c1[k] - c2[k];
     }
     if (NEWTON || b < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[b][k] -= F[k];
-        l[k] = NB[k] - x[b][k];
-      }
-      rbsn::cross(l, F1, c);
-      for (int k = 0; k < 3; k++) torque[b][k] -= c[k];
-      for (int k = 0; k < 3; k++) l[k] = NA[k] - x[b][k];
-      rbsn::cross(l, F2, c);
-      for (int k = 0; k < 3; k++) torque[b][k] += c[k];
+      double *fb = f[b], *tb = torque[b];
+      for (int k = 0; k < 3; k++) fb[k] -= F[k];
+      for (int k = 0; k < 3; k++) tb[k] += c4[k] - c3[k];
     }
     if (VFLAG) {
       const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
-      const double d[3] = {x[a][0] - x[b][0], x[a][1] - x[b][1], x[a][2] - x[b][2]};
+      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
       virial[0] += fr * d[0] * F[0];
       virial[1] += fr * d[1] * F[1];
       virial[2] += fr * d[2] * F[2];
@@ -1716,7 +1762,9 @@ double FixFictitiousStress::memory_usage()
   return (double) nmax *
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
        (fmode != FORCE_SYMMETRIC ? NMI + 1 : 0)) *
-      sizeof(double) + (double) maxfacets * lsq::NFACET * sizeof(double);
+      sizeof(double) +
+      (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET) *
+      sizeof(double);
 }
 
 /* ----------------------------------------------------------------------

@@ -120,8 +120,9 @@ class FixFictitiousStress : public Fix {
   bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
   bigint nlsq;        // this rank's grains with the least-squares estimate (symmetric form)
   double elocal;      // fictitious strain energy of this rank's grains (last step)
-  double **facets;    // per bond, force average: facet point (3), normal (3), half area
-                      // (-1: the fix does not act on the bond), from the bond loop
+  double **facets;    // per bond, force average: facet point (3), area vector (3), sign
+                      // (lsq::NFACET); symmetric form: nuclei, rotated weights, normal,
+                      // sign (lsq::sym::NBOND); from the bond loop or the fix's pass 1
   int maxfacets;
   int fused_ready;    // the bond loop made this step's sums (begin_tally)
   int fused_facets;   // ... and the facet data
@@ -135,6 +136,7 @@ class FixFictitiousStress : public Fix {
   void update_lsq_cache();
   void reverse_range(int &k0, int &k1) const;
   void setup_weights(int after_rupture = 0);
+  void grow_facets();
   void broken_lists();
   void symmetric_pass1();
   int resolve_after_ruptures();

@@ -158,46 +158,75 @@ namespace sym {
   static constexpr int ACC_SG = 0, ACC_BROKEN = 9, ACC_BAD = 10, NACC1 = 11, ACC_S = 11,
                        NACC = 29;
 
-  // an intact bond of two grains of the group (a: the smaller ID): u (x) g for each end
-  // this rank keeps (acc_a, acc_b non-null), or a count where that end has no weights
-  LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb,
-                         const double *Ra, const double *Rb, double *acc_a, double *acc_b)
+  /* The sums in the lab frame, R S R^T = sum (R u) (x) (R g), as the bond loop makes them
+     (lab_tally), with u the change of the nucleus-to-nucleus vector seen from each end's
+     body frame (nucleus_jumps) and g the end's weights: R u = D - h R n for A's end and
+     -(D - h R_B n_B) for B's, R g the rotated weights.  The bond loop leaves per bond what the force pass needs (BOND_*,
+     lab frame): the two nuclei, the two rotated weight vectors, A's facet normal, and
+     BOND_SIGN (+1: the bond list's first grain is A, -1: it is B, 0: the fix does not act
+     on the bond), so that the force pass reads neither the records, nor the rotations,
+     nor the IDs. */
+  static constexpr int BOND_NA = 0, BOND_NB = 3, BOND_GA = 6, BOND_GB = 9, BOND_N = 12,
+                       BOND_SIGN = 15, NBOND = 16;
+
+  // an intact bond of two grains of the group (a: the smaller ID; nla: R_A n, the spring
+  // kernel's facet normal); out: the bond's row of the force pass's data (BOND_SIGN is the
+  // caller's)
+  LDEM_HOT void lab_bond(const double *rec, const double *nla, const double *xa,
+                         const double *xb, const double *Ra, const double *Rb, double *acc_a,
+                         double *acc_b, double *out)
   {
-    double uA[3], uB[3];
-    nucleus_jumps(rec, xa, xb, Ra, Rb, uA, uB);
+    double *NA = out + BOND_NA, *NB = out + BOND_NB, *gA = out + BOND_GA, *gB = out + BOND_GB;
+    rbsn::matvec(Ra, rec + REC_PA, NA);
+    rbsn::matvec(Rb, rec + REC_PB, NB);
+    double D[3];
+    for (int k = 0; k < 3; k++) {
+      NA[k] += xa[k];
+      NB[k] += xb[k];
+      D[k] = NB[k] - NA[k];
+      out[BOND_N + k] = nla[k];
+    }
+    rbsn::matvec(Ra, rec + REC_GA, gA);
+    rbsn::matvec(Rb, rec + REC_GB, gB);
+    const double h = rec[REC_H];
     if (acc_a) {
       if (rec[REC_GOKA] == 1.0) {
-        const double *g = rec + REC_GA;
+        const double u[3] = {D[0] - h * nla[0], D[1] - h * nla[1], D[2] - h * nla[2]};
         for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += uA[p] * g[q];
+          for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += u[p] * gA[q];
       } else
         acc_a[ACC_BAD] += 1.0;
     }
     if (acc_b) {
       if (rec[REC_GOKB] == 1.0) {
-        const double *g = rec + REC_GB;
+        double nb[3];
+        rbsn::matvec(Rb, rec + REC_NB, nb);
+        const double u[3] = {h * nb[0] - D[0], h * nb[1] - D[1], h * nb[2] - D[2]};
         for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += uB[p] * g[q];
+          for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += u[p] * gB[q];
       } else
         acc_b[ACC_BAD] += 1.0;
     }
   }
 
-  // one bond of the first pass (a: the smaller ID; acc_a, acc_b: the ends this rank keeps,
-  // else null): a partner outside the group makes the other end's weights inapplicable, a
-  // broken bond is counted, an intact bond of two grains of the group is summed
-  inline void tally(const double *rec, bool in_a, bool in_b, bool broken, const double *xa,
-                    const double *xb, const double *Ra, const double *Rb, double *acc_a,
-                    double *acc_b)
+  // one bond of the first pass in the lab frame (as tally; out: the bond's row, its sign
+  // 0 where the fix does not act on it)
+  inline void lab_tally(const double *rec, const double *nla, bool in_a, bool in_b, bool broken,
+                        const double *xa, const double *xb, const double *Ra, const double *Rb,
+                        double *acc_a, double *acc_b, double sign, double *out)
   {
     if (!(in_a && in_b)) {
       if (in_a && acc_a) acc_a[ACC_BAD] += 1.0;
       if (in_b && acc_b) acc_b[ACC_BAD] += 1.0;
+      out[BOND_SIGN] = 0.0;
     } else if (broken) {
       if (acc_a) acc_a[ACC_BROKEN] += 1.0;
       if (acc_b) acc_b[ACC_BROKEN] += 1.0;
-    } else
-      tally_bond(rec, xa, xb, Ra, Rb, acc_a, acc_b);
+      out[BOND_SIGN] = 0.0;
+    } else {
+      lab_bond(rec, nla, xa, xb, Ra, Rb, acc_a, acc_b, out);
+      out[BOND_SIGN] = sign;
+    }
   }
 }    // namespace sym
 
