@@ -1305,6 +1305,9 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
         __builtin_prefetch(f[j], 1);
         __builtin_prefetch(torque[j], 1);
       }
+      // and the bond's own row (two cache lines) of the data pass 1 left
+      __builtin_prefetch(bd[n + PREFETCH]);
+      __builtin_prefetch(bd[n + PREFETCH] + 8);
     }
     const double *r = bd[n];
     const double sg = r[BOND_SIGN];
