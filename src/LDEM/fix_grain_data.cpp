@@ -15,12 +15,73 @@
 #include "ldem_rbsn.h"
 #include "tokenizer.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
+
+/* ----------------------------------------------------------------------
+   the data-file sections of this fix are read line by line in place: a
+   line is split into its words on the read buffer (no strings, no
+   allocation), and each number must be the whole word (as LAMMPS'
+   utils::numeric requires, without its regular expression and message
+   formatting per call, which made up half of read_data's time)
+------------------------------------------------------------------------- */
+
+namespace {
+// the words of the line at buf (up to '#' or the end), in place; returns their number
+int split_words(char *buf, std::vector<char *> &w)
+{
+  w.clear();
+  char *p = buf;
+  while (*p) {
+    while (*p == ' ' || *p == '\t' || *p == '\r') p++;
+    if (!*p || *p == '#') break;
+    w.push_back(p);
+    while (*p && *p != ' ' && *p != '\t' && *p != '\r' && *p != '#') p++;
+    if (*p == '#') {
+      *p = '\0';
+      break;
+    }
+    if (*p) *p++ = '\0';
+  }
+  return (int) w.size();
+}
+
+// where a word is: the grain of its line (grain > 0), else the start of a line
+std::string word_place(tagint grain)
+{
+  return grain > 0 ? fmt::format("grain {}", grain) : std::string("the first words of a line");
+}
+
+// a floating-point word of a section line; a word that is not a finite number is an error
+// naming the word, the section and the grain of the line
+double word_double(Error *error, const char *w, const char *section, tagint grain)
+{
+  char *end = nullptr;
+  const double v = strtod(w, &end);
+  if (end == w || *end != '\0' || !std::isfinite(v))
+    error->all(FLERR, "Expected floating point number instead of '{}' in the {} section of the "
+               "data file ({})", w, section, word_place(grain));
+  return v;
+}
+
+long long word_int(Error *error, const char *w, const char *section, tagint grain)
+{
+  char *end = nullptr;
+  errno = 0;
+  const long long v = strtoll(w, &end, 10);
+  if (end == w || *end != '\0' || errno == ERANGE)
+    error->all(FLERR, "Expected integer instead of '{}' in the {} section of the data file ({})",
+               w, section, word_place(grain));
+  return v;
+}
+}    // namespace
 
 enum { GRAINS = 0, VERTICES = 1, FACES = 2, RECORDS = 3 };
 
@@ -177,20 +238,18 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
   bigint nmine = 0;
 
   char *next;
+  std::vector<char *> words;
   for (int iline = 0; iline < n; iline++) {
     next = strchr(buf, '\n');
     if (!next) error->all(FLERR, "Unexpected end of data file in the {} section", keyword);
     *next = '\0';
-    std::string line(buf);
+    char *line = buf;
     buf = next + 1;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    auto words = Tokenizer(line).as_vector();
-    if (words.empty()) {
+    if (split_words(line, words) == 0) {
       // blank lines do not count: read_data hands over exactly the header count
       error->all(FLERR, "Blank line inside the {} section of the data file", keyword);
     }
-    const tagint itag = utils::tnumeric(FLERR, words[0], false, lmp) + id_offset;
+    const tagint itag = (tagint) word_int(error, words[0], keyword, 0) + id_offset;
     if (itag <= 0 || itag > atom->map_tag_max)
       error->all(FLERR, "{} section of data file refers to grain {}, which does not exist",
                  keyword, itag);
@@ -198,6 +257,8 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
     if (i < 0 || i >= nlocal) continue;
     nmine++;
     auto &shape = av->shape[i];
+    auto num = [&](int k) { return word_double(error, words[k], keyword, itag); };
+    auto inum = [&](int k) { return word_int(error, words[k], keyword, itag); };
 
     if (section == GRAINS) {
       if (words.size() != 11)
@@ -206,7 +267,7 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
                    "(ID I1 I2 I3 qw qi qj qk ax ay az); truncated line?",
                    itag, words.size());
       double v[10];
-      for (int k = 0; k < 10; k++) v[k] = utils::numeric(FLERR, words[k + 1], false, lmp);
+      for (int k = 0; k < 10; k++) v[k] = num(k + 1);
       for (int k = 0; k < 3; k++)
         if (!(v[k] > 0.0) || !std::isfinite(v[k]))
           error->one(FLERR, "Grains section: grain {} has a non-positive moment of inertia {}",
@@ -237,12 +298,11 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
       if (!(av->inertia[i][0] > 0.0))
         error->one(FLERR, "Vertices section: grain {} has no Grains entry; is the Grains section "
                    "missing from the data file, or placed after Vertices?", itag);
-      const int k = utils::inumeric(FLERR, words[1], false, lmp);
+      const long long k = inum(1);
       if (k < 0 || k > 100000)
         error->one(FLERR, "Vertices section: invalid vertex index {} of grain {}", k, itag);
       LDEM::Vec3 p;
-      for (int d = 0; d < 3; d++)
-        p[d] = utils::numeric(FLERR, words[2 + d], false, lmp) - x[i][d];
+      for (int d = 0; d < 3; d++) p[d] = num(2 + d) - x[i][d];
       const LDEM::Mat3 R = LDEM::quat_to_rotation(quat[i]);
       auto &verts = shape.poly.verts;
       if ((int) verts.size() <= k) verts.resize(k + 1, LDEM::Vec3::Constant(NAN));
@@ -251,11 +311,11 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
       verts[k] = R.transpose() * p;
 
     } else {
-      if (words.size() < 8 || words.size() != 5 + (size_t) atoi(words[4].c_str()))
+      if (words.size() < 8 || words.size() != 5 + (size_t) atoi(words[4]))
         error->one(FLERR, "Faces section: a line of grain {} has {} values, expected "
                    "5 + nv (ID k neighbour-ID h nv v_0 ... v_nv-1, nv >= 3); truncated line?",
                    itag, words.size());
-      const int k = utils::inumeric(FLERR, words[1], false, lmp);
+      const long long k = inum(1);
       if (k < 0 || k > 100000)
         error->one(FLERR, "Faces section: invalid face index {} of grain {}", k, itag);
       auto &faces = shape.poly.faces;
@@ -265,13 +325,13 @@ void FixGrainData::read_data_section(char *keyword, int n, char *buf, tagint id_
       }
       if (!faces[k].v.empty())
         error->one(FLERR, "Faces section: face {} of grain {} is given twice", k, itag);
-      faces[k].tag = utils::tnumeric(FLERR, words[2], false, lmp);
+      faces[k].tag = (tagint) inum(2);
       if (faces[k].tag > 0) faces[k].tag += id_offset;
-      shape.h[k] = utils::numeric(FLERR, words[3], false, lmp);
-      const int nv = utils::inumeric(FLERR, words[4], false, lmp);
+      shape.h[k] = num(3);
+      const int nv = (int) inum(4);
       const int nverts = shape.poly.verts.size();
       for (int j = 0; j < nv; j++) {
-        const int idx = utils::inumeric(FLERR, words[5 + j], false, lmp);
+        const long long idx = inum(5 + j);
         if (idx < 0 || idx >= nverts || std::isnan(shape.poly.verts[idx][0]))
           error->one(FLERR, "Faces section: face {} of grain {} uses vertex {}, which the "
                      "Vertices section does not give", k, itag, idx);
@@ -338,22 +398,25 @@ void FixGrainData::read_records(int n, char *buf, tagint id_offset)
   if (atom->map_style == Atom::MAP_NONE) error->all(FLERR, "Fix {} requires an atom map", id);
   const int nlocal = atom->nlocal;
   records_pending = 1;
+  std::vector<char *> words;
+  const char *sec = "Bond Records";
   for (int iline = 0; iline < n; iline++) {
     char *next = strchr(buf, '\n');
     if (!next) error->all(FLERR, "Unexpected end of data file in the Bond Records section");
     *next = '\0';
-    std::string line(buf);
+    char *line = buf;
     buf = next + 1;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    auto words = Tokenizer(line).as_vector();
-    if (words.empty()) error->all(FLERR, "Blank line inside the Bond Records section of the data file");
-    if (words.size() < 4)
+    const int nw = split_words(line, words);
+    if (nw == 0) error->all(FLERR, "Blank line inside the Bond Records section of the data file");
+    if (nw < 4) {
+      std::string text;
+      for (int k = 0; k < nw; k++) text += (k ? " " : "") + std::string(words[k]);
       error->all(FLERR, "Bond Records section: line '{}' is too short (ID1 ID2 part values...)",
-                 utils::trim(line));
-    const tagint a = utils::tnumeric(FLERR, words[0], false, lmp) + id_offset;
-    const tagint b = utils::tnumeric(FLERR, words[1], false, lmp) + id_offset;
-    const int part = utils::inumeric(FLERR, words[2], false, lmp);
+                 text);
+    }
+    const tagint a = (tagint) word_int(error, words[0], sec, 0) + id_offset;
+    const tagint b = (tagint) word_int(error, words[1], sec, 0) + id_offset;
+    const long long part = word_int(error, words[2], sec, 0);
     if (a <= 0 || b <= 0 || a == b || a > atom->map_tag_max || b > atom->map_tag_max)
       error->all(FLERR, "Bond Records section: bond {} {} refers to grains that do not exist", a, b);
     if (part < 0 || part >= NPART)
@@ -370,7 +433,11 @@ void FixGrainData::read_records(int n, char *buf, tagint id_offset)
       error->one(FLERR, "Bond Records section: part {} of bond {} {} is given twice", part, a, b);
     r.parts |= 1 << part;
     for (int k = 0; k < part_size(part); k++) {
-      const double v = utils::numeric(FLERR, words[3 + k], false, lmp);
+      char *end = nullptr;
+      const double v = strtod(words[3 + k], &end);
+      if (end == words[3 + k] || *end != '\0')
+        error->one(FLERR, "Expected floating point number instead of '{}' in the Bond Records "
+                   "section of the data file (bond {} {})", words[3 + k], a, b);
       if (!std::isfinite(v))
         error->one(FLERR, "Bond Records section: bond {} {} has a value that is not finite", a, b);
       r.v[PER_LINE * part + k] = v;
