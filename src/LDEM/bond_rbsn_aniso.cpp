@@ -559,7 +559,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
   double **facc = fs_acc, **ffacet = fs_facet;
   const int fbit = fs_groupbit;
   constexpr int SIGN = lsq::FACET_SIGN, HN = lsq::FACET_HN;
-  constexpr int PREFETCH = 6;
+  constexpr int PREFETCH = 6, PREFETCH_REC = 24;
 
   double F[3], TA[3], TB[3];
   for (int n = 0; n < nbondlist; n++) {
@@ -578,6 +578,16 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         __builtin_prefetch(torque[j], 1);
         if (FICT) __builtin_prefetch(facc[j], 1);
       }
+    }
+    // and the part of its record this loop reads, further ahead: the records are a
+    // sequential stream, but at 1e5 grains and more they come from memory, and the
+    // scattered rows above keep the hardware's stream prefetch from running far enough
+    // (the bond loop -5 % at 1e4 grains without and -2 % with the fictitious stress, -4 %
+    // at 1e5 with it)
+    if (n + PREFETCH_REC < nbondlist) {
+      const char *r = (const char *) bondstore[n + PREFETCH_REC];
+      constexpr int bytes = FICT == 3 ? 384 : ((FICT || FRAC) ? 320 : 192);
+      for (int l = 0; l < bytes; l += 64) __builtin_prefetch(r + l);
     }
     const int type = bondlist[n][2];
     if (type <= 0) {
