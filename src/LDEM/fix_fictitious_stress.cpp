@@ -879,24 +879,22 @@ void FixFictitiousStress::setup_weights(int after_rupture)
     const auto &sh = avec->shape[i];
     const auto &faces = sh.poly.faces;
     const int nf = (int) faces.size();
-    EstimatorInput in;
-    {
-      cut.assign(nf, 0);
-      drop.clear();
-      for (int f = 0; f < nf; f++) {
-        if (faces[f].tag <= 0) continue;
-        cut[f] = broken(i, faces[f].tag);
-        const int k = atom->map(faces[f].tag);
-        if (cut[f] || k < 0 || blist[k].empty()) continue;
-        for (int l = 0; l < nf; l++)
-          if (l != f && faces[l].tag > 0 && broken(k, faces[l].tag)) drop.push_back({f, l});
-      }
-      in.cut = &cut;
-      in.drop = &drop;
-      // a grain with broken facets keeps an estimate only if it is well conditioned, as
-      // for the least-squares forms (cond/broken)
-      in.cond_max = blist[i].empty() ? condmax : MIN(condmax, condbroken);
+    cut.assign(nf, 0);
+    drop.clear();
+    for (int f = 0; f < nf; f++) {
+      if (faces[f].tag <= 0) continue;
+      cut[f] = broken(i, faces[f].tag);
+      const int k = atom->map(faces[f].tag);
+      if (cut[f] || k < 0 || blist[k].empty()) continue;
+      for (int l = 0; l < nf; l++)
+        if (l != f && faces[l].tag > 0 && broken(k, faces[l].tag)) drop.push_back({f, l});
     }
+    EstimatorInput in;
+    in.cut = &cut;
+    in.drop = &drop;
+    // a grain with broken facets keeps an estimate only if it is well conditioned, as for
+    // the least-squares forms (cond/broken)
+    in.cond_max = blist[i].empty() ? condmax : MIN(condmax, condbroken);
     W[i] = estimator_weights(sh.poly, sh.h, in);
     minv[i][MI_WBROKEN] = (double) blist[i].size();
     nfmax = MAX(nfmax, nf);
@@ -970,11 +968,10 @@ void FixFictitiousStress::setup_weights(int after_rupture)
    grain) get new weights.  The energy each had under its old weights (all
    its bonds, the just-broken ones included, at the present state) minus
    its energy under the new ones is the fictitious energy the ruptures
-   release (wold[], finished by compute_symmetric()).  Returns 1 if any
-   grain was re-solved.
+   release (wold[], finished by compute_symmetric()).
 ------------------------------------------------------------------------- */
 
-int FixFictitiousStress::resolve_after_ruptures()
+void FixFictitiousStress::resolve_after_ruptures()
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -996,7 +993,8 @@ int FixFictitiousStress::resolve_after_ruptures()
     if (!(mask[a] & mask[b] & groupbit)) continue;
     record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
-    // the lab-frame sums of pass 1 over this bond, whatever its state
+    // the lab-frame sums of pass 1 over this bond, whatever its state (into the pass-2
+    // columns, which pass 2 zeroes before it uses them; row: scratch)
     double nla[3], row[lsq::sym::NBOND];
     rbsn::matvec(rot[a], rec + REC_N, nla);
     lsq::sym::lab_bond(rec, nla, x[a], x[b], rot[a], rot[b],
@@ -1032,16 +1030,30 @@ int FixFictitiousStress::resolve_after_ruptures()
     }
     if (!s) continue;
     solved[i] = 1;
-    const double V = avec->volume[i], iV = 0.5 / V, *SG = acc[i] + SYM_S;
-    double e[9], sg[9], al[3];
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
-    rbsn::matvec(rot[i], avec->axis[i], al);
-    ti_stress(C, al, e, E_R, sg);
-    for (int k = 0; k < 9; k++) wold[i] += 0.5 * V * e[k] * sg[k];
+    double e[9], sl[9];
+    wold[i] = shared_stress(i, acc[i] + SYM_S, rot[i], e, sl);
   }
   setup_weights(1);
-  return 1;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, a grain with shared weights: from its lab-frame sums SG =
+   R S R^T the lab strain e, the stress sl (the axis rotated, R a) and the
+   energy V/2 e : sl (returned)
+------------------------------------------------------------------------- */
+
+double FixFictitiousStress::shared_stress(int i, const double *SG, const double *R, double *e,
+                                          double *sl) const
+{
+  const double V = avec->volume[i], iV = 0.5 / V;
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
+  double al[3];
+  rbsn::matvec(R, avec->axis[i], al);
+  ti_stress(C, al, e, E_R, sl);
+  double w = 0.0;
+  for (int k = 0; k < 9; k++) w += 0.5 * V * e[k] * sl[k];
+  return w;
 }
 
 /* ----------------------------------------------------------------------
@@ -1132,7 +1144,8 @@ void FixFictitiousStress::compute_symmetric()
     }
     MPI_Allreduce(&nst, &any, 1, MPI_INT, MPI_MAX, world);
     if (any) {
-      resolved = resolve_after_ruptures();
+      resolve_after_ruptures();
+      resolved = 1;
       symmetric_pass1();
       // the records were rebuilt: the pointers of this function are read again below
       bondstore = bond->history()->bondstore;
@@ -1187,7 +1200,7 @@ void FixFictitiousStress::compute_symmetric()
     const double *A = acc[i];
     const double V = avec->volume[i];
     const double *R = rot[i];
-    double e[9], s[9], sl[9], Mi[9];
+    double e[9], s[9], sl[9], Mi[9], wi;
     int est = EST_SHARED;
     if (A[SYM_BAD] > 0.0) {
       est = EST_LSQ;
@@ -1203,19 +1216,10 @@ void FixFictitiousStress::compute_symmetric()
       lsq_strain(SL, Mi, G, e);
       ti_stress(C, avec->axis[i], e, E_R, s);
       rbsn::rotate_tensor(R, s, sl);
-    } else {
-      // the lab-frame sums R S R^T: the lab strain, the stress with the axis R a
-      const double iV = 0.5 / V;
-      const double *SG = A + SYM_SG;
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
-      double al[3];
-      rbsn::matvec(R, avec->axis[i], al);
-      ti_stress(C, al, e, E_R, sl);
-      for (int k = 0; k < 9; k++) s[k] = sl[k];
-    }
-    double wi = 0.0;
-    for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
+      wi = 0.0;
+      for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
+    } else
+      wi = shared_stress(i, A + SYM_SG, R, e, sl);
     elocal += wi;
     if (resolved && solved[i]) erel -= wi;
     // the fictitious stress in the lab frame (sf: the facet tractions of the rupture

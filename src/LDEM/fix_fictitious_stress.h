@@ -139,7 +139,8 @@ class FixFictitiousStress : public Fix {
   void grow_facets();
   void broken_lists();
   void symmetric_pass1();
-  int resolve_after_ruptures();
+  void resolve_after_ruptures();
+  double shared_stress(int i, const double *SG, const double *R, double *e, double *sl) const;
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
   void tally_symmetric(double **S);
