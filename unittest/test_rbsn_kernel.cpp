@@ -432,3 +432,90 @@ TEST(RBSNKernel, SymmetricLabSumsAreTheBodyFrameSums)
     EXPECT_EQ(row[lsq::sym::BOND_SIGN], 0.0);
   }
 }
+
+// Fix fictitious-stress (force average) makes D from each grain's nucleus in the lab
+// frame, X = x + R p, p one record's nucleus offset, and adds back per grain R C for the
+// offsets delta = p - p_rec of the other records (LDEM::lsq, "Grain nuclei").  The sums
+// are those of the records' own offsets: to round-off while the relative rotation of the
+// two grains is the reference one (any rigid motion), and off by the relative rotation
+// times |delta| otherwise; without C they would be off by |delta| itself.
+TEST(RBSNKernel, GrainNucleiSumsAreTheRecordSums)
+{
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto rot = [&](double angle) {
+    return Eigen::AngleAxisd(angle * U(gen), Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized())
+        .toRotationMatrix();
+  };
+  auto quat = [](const Eigen::Matrix3d &R, double *q, double *r) {
+    const Eigen::Quaterniond e(R);
+    q[0] = e.w(); q[1] = e.x(); q[2] = e.y(); q[3] = e.z();
+    rbsn::quat_to_mat(q, r);
+  };
+  const double h = 0.012, area = 2.4e-5, delta = 1e-11 * h;
+  for (int trial = 0; trial < 20; trial++) {
+    // reference state: two grains in general orientations, nuclei off the centres
+    const Eigen::Matrix3d RA0 = rot(3.0), RB0 = rot(3.0);
+    double qA0[4], qB0[4], rA0[9], rB0[9];
+    quat(RA0, qA0, rA0);
+    quat(RB0, qB0, rB0);
+    const Eigen::Vector3d n = Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized();
+    Eigen::Vector3d s = n.unitOrthogonal();
+    const Eigen::Vector3d nucA(U(gen) * h, U(gen) * h, U(gen) * h);
+    const Eigen::Vector3d xA0 = nucA + 0.2 * h * Eigen::Vector3d(U(gen), U(gen), U(gen));
+    const Eigen::Vector3d xB0 = nucA + h * n + 0.2 * h * Eigen::Vector3d(U(gen), U(gen), U(gen));
+    const Eigen::Vector3d c = nucA + 0.5 * h * n + 0.1 * h * s;
+    double rec[REC_SIZE];
+    rbsn_make_record(area, c.data(), n.data(), s.data(), 1e-11, 2e-11, 3e-12, h, xA0.data(),
+                     xB0.data(), rA0, rB0, qA0, qB0, rec, nucA.data());
+    // the grains' nuclei: the record's offsets moved by delta (as another record's would be)
+    double pa[3], pb[3];
+    for (int k = 0; k < 3; k++) {
+      pa[k] = rec[REC_PA + k] + delta * U(gen);
+      pb[k] = rec[REC_PB + k] + delta * U(gen);
+    }
+    double Ca[9] = {0}, Cb[9] = {0};
+    lsq::tally_bond_c(rec, pa, pb, Ca, Cb);
+
+    for (double tilt : {0.0, 1e-3}) {
+      // now: a rigid motion of both, B also tilted and shifted
+      const Eigen::Matrix3d Rall = rot(3.0), Rt = rot(tilt);
+      const Eigen::Matrix3d RA = Rall * RA0, RB = Rall * Rt * RB0;
+      double qA[4], qB[4], rA[9], rB[9];
+      quat(RA, qA, rA);
+      quat(RB, qB, rB);
+      const Eigen::Vector3d o = h * Eigen::Vector3d(U(gen), U(gen), U(gen));
+      const Eigen::Vector3d xA = Rall * xA0 + o;
+      const Eigen::Vector3d xB = Rall * xB0 + o + 1e-4 * h * Eigen::Vector3d(U(gen), U(gen), U(gen));
+      double TA[9] = {0}, TB[9] = {0};
+      lsq::tally_bond(rec, xA.data(), xB.data(), rA, rB, nullptr, TA, TB);
+      double XA[3], XB[3], nla[3], v[3];
+      rbsn::matvec(rA, pa, v);
+      for (int k = 0; k < 3; k++) XA[k] = xA[k] + v[k];
+      rbsn::matvec(rB, pb, v);
+      for (int k = 0; k < 3; k++) XB[k] = xB[k] + v[k];
+      rbsn::matvec(rA, rec + REC_N, nla);
+      double TA2[9] = {0}, TB2[9] = {0};
+      lsq::tally_bond_nuclei(rec, XA, XB, rB, nla, TA2, TB2);
+      double scale = 0.0, off = 0.0, err = 0.0;
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) {
+          double ca = 0.0, cb = 0.0;
+          for (int r = 0; r < 3; r++) {
+            ca += rA[3 * p + r] * Ca[3 * r + q];
+            cb += rB[3 * p + r] * Cb[3 * r + q];
+          }
+          const int k = 3 * p + q;
+          scale = std::max({scale, std::abs(TA[k]), std::abs(TB[k])});
+          off = std::max({off, std::abs(TA2[k] - TA[k]), std::abs(TB2[k] - TB[k])});
+          err = std::max({err, std::abs(TA2[k] + ca - TA[k]), std::abs(TB2[k] + cb - TB[k])});
+        }
+      ASSERT_GT(scale, 0.0);
+      // the offsets matter without C (|delta| A), with C only round-off of D (|x| ~ h) and
+      // the tilt times |delta|
+      EXPECT_GT(off, 0.1 * delta * area);
+      EXPECT_LT(err, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
+      EXPECT_LT(err, 1e-3 * off);
+    }
+  }
+}

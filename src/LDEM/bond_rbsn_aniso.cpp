@@ -43,7 +43,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
-    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0)
+    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0)
 {
   writedata = 1;
   comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
@@ -274,16 +274,28 @@ double BondRBSNAniso::equilibrium_distance(int /*i*/)
    rotation matrices of all local and ghost grains, once per step
 ------------------------------------------------------------------------- */
 
-void BondRBSNAniso::update_rotations()
+void BondRBSNAniso::update_rotations(double **pnuc, int col)
 {
   const int nall = atom->nlocal + atom->nghost;
   if (nall > nmax_rot) {
     nmax_rot = atom->nmax;
     memory->destroy(rotmat);
-    memory->create(rotmat, nmax_rot, 9, "bond:rotmat");
+    memory->create(rotmat, nmax_rot, NROT, "bond:rotmat");
   }
   double **quat = atom->quat;
-  for (int i = 0; i < nall; i++) rbsn::quat_to_mat(quat[i], rotmat[i]);
+  if (!pnuc) {
+    for (int i = 0; i < nall; i++) rbsn::quat_to_mat(quat[i], rotmat[i]);
+    return;
+  }
+  // and the lab-frame nuclei x + R p (fix fictitious-stress, force average)
+  double **x = atom->x;
+  for (int i = 0; i < nall; i++) {
+    double *R = rotmat[i];
+    rbsn::quat_to_mat(quat[i], R);
+    const double *p = pnuc[i] + col;
+    for (int k = 0; k < 3; k++)
+      R[9 + k] = x[i][k] + (R[3 * k] * p[0] + R[3 * k + 1] * p[1] + R[3 * k + 2] * p[2]);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -497,18 +509,23 @@ void BondRBSNAniso::compute(int eflag, int vflag)
 {
   ensure_records();
   ev_init(eflag, vflag);
-  update_rotations();
+  // fix fictitious-stress (dynamics only; the fix does not act in minimization): the
+  // grains' nucleus offsets, for its sums in this loop
+  const int fs_on = fict && update->whichflag == 1;
+  int ncol = 0;
+  double **pnuc = fs_on ? fict->nucleus_offsets(&ncol) : nullptr;
+  update_rotations(pnuc, ncol);
 
   if (fracture_on && defer_groupbit && neighbor->nbondlist > nbstate_max) {
     nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
     memory->destroy(bstate);
     memory->create(bstate, nbstate_max, NBS, "bond:bstate");
   }
-  // fix fictitious-stress: its sums in this loop (dynamics only; the fix does not act in
-  // minimization)
+  // fix fictitious-stress: its sums in this loop
   fs_acc = fs_facet = nullptr;
-  if (fict && update->whichflag == 1) {
+  if (fs_on) {
     fs_acc = fict->begin_tally(&fs_facet, &fs_mode);
+    fs_stride = fict->acc_stride();
     fs_groupbit = fict->groupbit;
   }
   const int newton = force->newton_bond;
@@ -558,6 +575,21 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
 
   double **facc = fs_acc, **ffacet = fs_facet;
   const int fbit = fs_groupbit;
+  const bool fnuc = fs_mode == 4;
+  if (nbondlist == 0) return;
+  // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays, the rotations and the
+  // fix's accumulators are contiguous): no load of a row pointer before each scattered
+  // access (-3 % of the loop)
+  double *const x0 = x[0], *const f0 = f[0], *const t0 = torque[0], *const r0 = rotmat[0];
+  const double *const q0 = quat[0];
+  double *const a0 = facc ? facc[0] : nullptr;
+  const int as = fs_stride;
+  auto X = [x0](int j) { return x0 + 3 * j; };
+  auto FF = [f0](int j) { return f0 + 3 * j; };
+  auto TQ = [t0](int j) { return t0 + 3 * j; };
+  auto RM = [r0](int j) { return r0 + NROT * j; };
+  auto QU = [q0](int j) { return q0 + 4 * j; };
+  auto AC = [a0, as](int j) { return a0 + (long) as * j; };
   constexpr int SIGN = lsq::FACET_SIGN, HN = lsq::FACET_HN;
   constexpr int PREFETCH = 6, PREFETCH_REC = 24;
 
@@ -570,13 +602,14 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(x[j]);
-        __builtin_prefetch(rotmat[j]);
-        __builtin_prefetch(rotmat[j] + 8);
-        __builtin_prefetch(quat[j]);
-        __builtin_prefetch(f[j], 1);
-        __builtin_prefetch(torque[j], 1);
-        if (FICT) __builtin_prefetch(facc[j], 1);
+        __builtin_prefetch(X(j));
+        __builtin_prefetch(RM(j));
+        __builtin_prefetch(RM(j) + 8);
+        __builtin_prefetch(QU(j));
+        __builtin_prefetch(FF(j), 1);
+        __builtin_prefetch(TQ(j), 1);
+        if (FICT) __builtin_prefetch(AC(j), 1);
+        if (FICT == 2 && fnuc) __builtin_prefetch(RM(j) + 11);
       }
     }
     // and the part of its record this loop reads, further ahead: the records are a
@@ -604,16 +637,16 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     double *fc = FICT == 2 ? ffacet[n] : (FICT == 3 ? kf : nullptr);
     double ebond;
     if (!FRAC) {
-      ebond = rbsn_bond(bondstore[n], E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b],
-                        quat[a], quat[b], F, TA, TB, nullptr, fc);
+      ebond = rbsn_bond(bondstore[n], E[type], alpha[type], X(a), X(b), RM(a), RM(b),
+                        QU(a), QU(b), F, TA, TB, nullptr, fc);
     } else {
       double *rec = bondstore[n];
       if (rec[REC_STATE] != BOND_INTACT) {
-        ebond = rbsn_contact(rec, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+        ebond = rbsn_contact(rec, contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
       } else {
         BondState st;
-        ebond = rbsn_bond(rec, E[type], alpha[type], x[a], x[b], rotmat[a], rotmat[b], quat[a],
-                          quat[b], F, TA, TB, &st, fc);
+        ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
+                          QU(b), F, TA, TB, &st, fc);
         if (breakable[type]) {
           if (mask[a] & mask[b] & defer_groupbit) {
             // what check_deferred needs: the fictitious force changes Fn and the shear
@@ -635,7 +668,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
               break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
               // from this step on the facet is a contact
               const double espring = ebond;
-              ebond = rbsn_contact(rec, contact[type], x[a], x[b], rotmat[a], rotmat[b], F, TA, TB);
+              ebond = rbsn_contact(rec, contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
               erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
             }
           }
@@ -643,33 +676,33 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       }
     }
     if (NEWTON || a < nlocal) {
-      f[a][0] += F[0];
-      f[a][1] += F[1];
-      f[a][2] += F[2];
-      torque[a][0] += TA[0];
-      torque[a][1] += TA[1];
-      torque[a][2] += TA[2];
+      FF(a)[0] += F[0];
+      FF(a)[1] += F[1];
+      FF(a)[2] += F[2];
+      TQ(a)[0] += TA[0];
+      TQ(a)[1] += TA[1];
+      TQ(a)[2] += TA[2];
     }
     if (NEWTON || b < nlocal) {
-      f[b][0] -= F[0];
-      f[b][1] -= F[1];
-      f[b][2] -= F[2];
-      torque[b][0] += TB[0];
-      torque[b][1] += TB[1];
-      torque[b][2] += TB[2];
+      FF(b)[0] -= F[0];
+      FF(b)[1] -= F[1];
+      FF(b)[2] -= F[2];
+      TQ(b)[0] += TB[0];
+      TQ(b)[1] += TB[1];
+      TQ(b)[2] += TB[2];
     }
     if (EVFLAG)
-      ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], x[a][0] - x[b][0],
-                   x[a][1] - x[b][1], x[a][2] - x[b][2]);
+      ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], X(a)[0] - X(b)[0],
+                   X(a)[1] - X(b)[1], X(a)[2] - X(b)[2]);
     if (FICT == 3) {
       // the symmetric form's first pass and its force pass's data per bond, as
       // FixFictitiousStress::symmetric_pass1 makes them (the normal from the spring kernel:
       // an intact bond, so rbsn_bond computed it)
       const double *rec = bondstore[n];
       lsq::sym::lab_tally(rec, kf + 3, mask[a] & fbit, mask[b] & fbit,
-                          FRAC && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rotmat[a],
-                          rotmat[b], (NEWTON || a < nlocal) ? facc[a] : nullptr,
-                          (NEWTON || b < nlocal) ? facc[b] : nullptr, swapped ? -1.0 : 1.0,
+                          FRAC && rec[REC_STATE] != BOND_INTACT, X(a), X(b), RM(a),
+                          RM(b), (NEWTON || a < nlocal) ? AC(a) : nullptr,
+                          (NEWTON || b < nlocal) ? AC(b) : nullptr, swapped ? -1.0 : 1.0,
                           ffacet[n]);
     } else if (FICT) {
       const double *rec = bondstore[n];
@@ -677,13 +710,18 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         if (FICT == 2) fc[SIGN] = 0.0;
       } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
         // broken facets leave the estimate; counted for its conditioning test
-        if (NEWTON || a < nlocal) facc[a][lsq::ACC_BROKEN] += 1.0;
-        if (NEWTON || b < nlocal) facc[b][lsq::ACC_BROKEN] += 1.0;
+        if (NEWTON || a < nlocal) AC(a)[lsq::ACC_BROKEN] += 1.0;
+        if (NEWTON || b < nlocal) AC(b)[lsq::ACC_BROKEN] += 1.0;
         if (FICT == 2) fc[SIGN] = 0.0;
       } else {
-        lsq::tally_bond(rec, x[a], x[b], rotmat[a], rotmat[b], FICT == 2 ? fc + HN : nullptr,
-                        (NEWTON || a < nlocal) ? facc[a] : nullptr,
-                        (NEWTON || b < nlocal) ? facc[b] : nullptr);
+        double *ta = (NEWTON || a < nlocal) ? AC(a) : nullptr;
+        double *tb = (NEWTON || b < nlocal) ? AC(b) : nullptr;
+        if (FICT == 2 && fnuc)
+          // the grains' lab-frame nuclei from the fix: D without rotating the offsets
+          lsq::tally_bond_nuclei(rec, RM(a) + 9, RM(b) + 9, RM(b), fc + HN, ta, tb);
+        else
+          lsq::tally_bond(rec, X(a), X(b), RM(a), RM(b), FICT == 2 ? fc + HN : nullptr,
+                          ta, tb);
         // (point and normal from rbsn_bond above: the bond is intact, so the spring
         // kernel computed it, and a rupture in this step would have made it a contact)
         if (FICT == 2) {

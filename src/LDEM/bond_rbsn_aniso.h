@@ -110,6 +110,7 @@ class BondRBSNAniso : public Bond {
   class FixBondHistory *history() const { return fix_bond_history; }
   // rotation matrices (row-major, body -> lab) of local and ghost grains, this step
   double **rotations() const { return rotmat; }
+  static constexpr int NROT = 12;    // values per row of rotations()
 
  protected:
   class FixBondHistory *fix_bond_history;
@@ -118,7 +119,8 @@ class BondRBSNAniso : public Bond {
   int history_updates;    // the history fix was created with update_flag 1
 
   int nmax_rot;
-  double **rotmat;    // rotation matrices of local + ghost grains, row-major
+  double **rotmat;    // rotation matrices of local + ghost grains, row-major (9), and
+                      // with fix fictitious-stress force average the lab-frame nucleus (3)
   double **commbuf;   // one bond record per grain, while the records are stored
 
   class FixStoreLocal *fix_store_local;
@@ -137,12 +139,13 @@ class BondRBSNAniso : public Bond {
   double local_share(int a, int b) const;
   void store_records();
   void record_from_face(int, int, double *);
-  void update_rotations();
+  void update_rotations(double **pnuc = nullptr, int col = 0);
   // this step's fused tally (compute() sets them from fict): accumulators, facet data,
   // the fix's group bit
   double **fs_acc, **fs_facet;
   int fs_groupbit;
-  int fs_mode;    // FixFictitiousStress::begin_tally's mode
+  int fs_mode;    // FixFictitiousStress::begin_tally's mode (4: 2 with the grains' nuclei)
+  int fs_stride;  // ... and the length of a row of its accumulators
   template <int NEWTON, int EVFLAG, int FRAC> void eval_fict();
   // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data, 3 the first pass
   // of its symmetric form

@@ -37,12 +37,18 @@ using namespace LDEM;
 // per grain: the least-squares sums T (9), the number of broken bonds, and where its
 // cached M^-1 is out of date, M (9) (LDEM::lsq layout; S = R^T T)
 using LDEM::lsq::ACC_BROKEN;
+using LDEM::lsq::ACC_C;
 using LDEM::lsq::ACC_M;
 using LDEM::lsq::NACC;
 using LDEM::lsq::NACC1;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
-// (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN)
-static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, NMI = 12;
+// (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN);
+// force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
+// correction C of the sums made from it (9; LDEM::lsq, "Grain nuclei")
+static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, MI_P = 12, MI_C = 15, NMI = 24;
+// largest offset of a record's nucleus from its grain's, relative to h, for which the
+// bond loop uses the grains' nuclei (1.3e-11 measured on a 10^4-grain box)
+static constexpr double NUC_TOL = 1e-9;
 // the broken-partner lists travel in slices of this many IDs (stages 7 and 8)
 static constexpr int NSLICE = 16;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
@@ -75,7 +81,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
     sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
-    maxfacets(0), fused_ready(0), fused_facets(0), avec(nullptr), bond(nullptr)
+    maxfacets(0), fused_ready(0), fused_facets(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
+    nuc_natoms(-1), nuc_ncalls(-1), nuc_delta(0.0), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -221,6 +228,8 @@ void FixFictitiousStress::init()
 {
   bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
   if (!bond) error->all(FLERR, "Fix fictitious-stress requires bond_style rbsn/aniso");
+  // the grains' nuclei again at the first step of the run (the records may be new)
+  nuc_valid = 0;
   // one TI stiffness per grain: two of these fixes on the same grain would both act
   for (const auto &f : modify->get_fix_by_style("^fictitious-stress$")) {
     if (f == this) continue;
@@ -326,12 +335,38 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
   fused_ready = 1;
   *facet = nullptr;
   *mode = fmode == FORCE_SYMMETRIC ? 3 : (fmode == FORCE_AVERAGE ? 2 : 1);
+  if (nuc_step) *mode = 4;
   if (fmode == FORCE_AVERAGE || fmode == FORCE_SYMMETRIC) {
     grow_facets();
     fused_facets = 1;
     *facet = facets;
   }
   return acc;
+}
+
+/* ----------------------------------------------------------------------
+   called by bond_style rbsn/aniso before it makes this step's rotations
+   (runs): with force average, every grain's nucleus offset in its body frame
+   (rows of minv from column *col, local grains and ghosts), for the bond
+   loop to take D from the grains' lab-frame nuclei (LDEM::lsq, "Grain
+   nuclei"); nullptr where the records' own offsets are used
+------------------------------------------------------------------------- */
+
+double **FixFictitiousStress::nucleus_offsets(int *col)
+{
+  nuc_step = 0;
+  if (fmode != FORCE_AVERAGE) return nullptr;
+  if (!nuc_valid || atom->natoms != nuc_natoms) compute_nuclei();
+  else if (neighbor->ncalls != nuc_ncalls) {
+    comm_stage = 9;
+    comm->forward_comm(this);    // the ghosts' offsets (new ghosts)
+    comm_stage = 0;
+    nuc_ncalls = neighbor->ncalls;
+  }
+  if (!nuc_ok) return nullptr;
+  nuc_step = 1;
+  *col = MI_P;
+  return minv;
 }
 
 // the per-bond data of the force pass: facet data (force average, lsq::NFACET per bond)
@@ -680,7 +715,10 @@ void FixFictitiousStress::compute_strain_and_stress()
                       (newton || b < nlocal) ? acc[b] : nullptr);
     }
   }
+  // this step's sums from the grains' nuclei: their corrections C below
+  const int use_nuc = fused_ready && nuc_step;
   fused_ready = 0;
+  nuc_step = 0;
   if (newton) {
     comm->reverse_comm(this);    // acc: T and the broken bonds, 10 values per grain
   }
@@ -702,7 +740,16 @@ void FixFictitiousStress::compute_strain_and_stress()
     }
     // in the lab frame: the gradient R G R^T, the strain, the axis R a and the stress
     const double *R = rot[i];
-    double Gl[9], e[9], al[3], sl[9];
+    double Gl[9], e[9], al[3], sl[9], Tc[9];
+    if (use_nuc) {
+      // T + R C: the sums with the records' own nucleus offsets
+      const double *Cg = Mi + MI_C;
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++)
+          Tc[3 * p + q] = T[3 * p + q] +
+              (R[3 * p] * Cg[q] + R[3 * p + 1] * Cg[3 + q] + R[3 * p + 2] * Cg[6 + q]);
+      T = Tc;
+    }
     lsq::lab_gradient(T, Mi, R, Gl);
     lsq::sym_part(Gl, e);
     rbsn::matvec(R, avec->axis[i], al);
@@ -719,6 +766,81 @@ void FixFictitiousStress::compute_strain_and_stress()
   }
   nskipped = skipped;
   comm->forward_comm(this);    // sf: 6 values per grain (+ gl: 13 with force compact)
+}
+
+/* ----------------------------------------------------------------------
+   force average: each grain's nucleus offset in its body frame (minv, MI_P),
+   that of the record of its bond to the partner with the smallest ID, on
+   every rank the same (ghost ends offer theirs to the owners, the owners'
+   go to the ghosts); the bond loop then takes D from the grains' lab-frame
+   nuclei.  Used only if every record's offsets lie within NUC_TOL h of
+   their grains' (else the records' own, rotated per bond, as before).
+   Again at the first step of a run and after a split; the ghosts' at every
+   reneighbouring.  C follows in update_lsq_cache.
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::compute_nuclei()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  grow();
+  // scratch in acc (M is summed afresh this step): partner ID (-1: none), offset
+  for (int i = 0; i < nall; i++) {
+    acc[i][ACC_M] = -1.0;
+    for (int k = 1; k < 4; k++) acc[i][ACC_M + k] = 0.0;
+  }
+  auto offer = [&](int i, tagint partner, const double *p) {
+    double *c = acc[i] + ACC_M;
+    const double t = (double) partner;
+    if (c[0] < 0.0 || t < c[0]) {
+      c[0] = t;
+      for (int k = 0; k < 3; k++) c[1 + k] = p[k];
+    }
+  };
+  // the intact bonds only: a broken facet's record (a contact, such as a split's cleavage
+  // facet, whose nuclei are the grains' centres) never enters the sums
+  const int frac = bond->fracture_on;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    const double *rec = bondstore[n];
+    if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+    offer(a, tag[b], rec + REC_PA);
+    offer(b, tag[a], rec + REC_PB);
+  }
+  if (force->newton_bond) {
+    comm_stage = 10;
+    comm->reverse_comm(this);
+  }
+  for (int i = 0; i < nlocal; i++)
+    for (int k = 0; k < 3; k++) minv[i][MI_P + k] = acc[i][ACC_M + 1 + k];
+  comm_stage = 9;
+  comm->forward_comm(this);
+  comm_stage = 0;
+  nuc_ncalls = neighbor->ncalls;
+  double dmax = 0.0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    const double *rec = bondstore[n];
+    if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+    const double ih = 1.0 / rec[REC_H];
+    for (int k = 0; k < 3; k++) {
+      dmax = MAX(dmax, fabs(minv[a][MI_P + k] - rec[REC_PA + k]) * ih);
+      dmax = MAX(dmax, fabs(minv[b][MI_P + k] - rec[REC_PB + k]) * ih);
+    }
+  }
+  MPI_Allreduce(&dmax, &nuc_delta, 1, MPI_DOUBLE, MPI_MAX, world);
+  nuc_ok = nuc_delta <= NUC_TOL;
+  nuc_valid = 1;
+  nuc_natoms = atom->natoms;
+  cache_ok = 0;    // C for these offsets, this step
 }
 
 /* ----------------------------------------------------------------------
@@ -773,10 +895,13 @@ void FixFictitiousStress::update_lsq_cache()
     const double *rec = bondstore[n];
     if (frac && rec[REC_STATE] != BOND_INTACT) continue;
     lsq::tally_bond_m(rec, la ? acc[a] + ACC_M : nullptr, lb ? acc[b] + ACC_M : nullptr);
+    if (nuc_ok)
+      lsq::tally_bond_c(rec, minv[a] + MI_P, minv[b] + MI_P, la ? acc[a] + ACC_C : nullptr,
+                        lb ? acc[b] + ACC_C : nullptr);
   }
   if (newton) {
     comm_stage = 5;
-    comm->reverse_comm(this);    // M: 9 values per grain
+    comm->reverse_comm(this);    // M and C: 18 values per grain
   }
   comm_stage = 0;
   for (int i = 0; i < nlocal; i++) {
@@ -785,6 +910,7 @@ void FixFictitiousStress::update_lsq_cache()
     const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
     Mi[MI_OK] = lsq_inverse(acc[i] + ACC_M, cmax, Mi) ? 1.0 : 0.0;
     Mi[MI_BROKEN] = acc[i][ACC_BROKEN];
+    for (int k = 0; k < 9; k++) Mi[MI_C + k] = nuc_ok ? acc[i][ACC_C + k] : 0.0;
   }
   cache_ok = 1;
   cache_natoms = atom->natoms;
@@ -1298,16 +1424,25 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
   const int nlocal = atom->nlocal;
   double **bd = facets;    // per bond, from pass 1 (BOND_*: nuclei, rotated weights, normal)
   constexpr int PREFETCH = 6;
+  if (nbondlist == 0) return;
+  // the per-grain rows by index arithmetic (contiguous arrays), as in apply_forces
+  double *const x0 = x[0], *const f0 = f[0], *const t0 = torque[0];
+  const double *const ts0 = ts[0], *const sf0 = sf[0];
+  auto X = [x0](int j) { return x0 + 3 * j; };
+  auto FF = [f0](int j) { return f0 + 3 * j; };
+  auto TQ = [t0](int j) { return t0 + 3 * j; };
+  auto TS = [ts0](int j) { return ts0 + NTS * j; };
+  auto SF = [sf0](int j) { return sf0 + 6 * j; };
 
   for (int n = 0; n < nbondlist; n++) {
     if (n + PREFETCH < nbondlist) {
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(ts[j]);
-        __builtin_prefetch(x[j]);
-        __builtin_prefetch(f[j], 1);
-        __builtin_prefetch(torque[j], 1);
+        __builtin_prefetch(TS(j));
+        __builtin_prefetch(X(j));
+        __builtin_prefetch(FF(j), 1);
+        __builtin_prefetch(TQ(j), 1);
       }
       // and the bond's own row (two cache lines) of the data pass 1 left
       __builtin_prefetch(bd[n + PREFETCH]);
@@ -1318,7 +1453,7 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     if (sg == 0.0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (sg < 0.0) std::swap(a, b);    // a: the record's A
-    const double *Ta = ts[a], *Tb = ts[b];
+    const double *Ta = TS(a), *Tb = TS(b);
     // the weight vectors (lab): the shared ones from pass 1, or A n for least squares
     const double *gA = r + BOND_GA, *gB = r + BOND_GB;
     double wA[3], wB[3];
@@ -1346,7 +1481,7 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     // step's energy function includes it (the weights are re-solved at the next step)
     if (FRAC) {
       const double *nl = r + BOND_N;
-      const double *Sa = sf[a], *Sb = sf[b], h = 0.5 * bondstore[n][REC_AREA];
+      const double *Sa = SF(a), *Sb = SF(b), h = 0.5 * bondstore[n][REC_AREA];
       double Fc[3];
       Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
       Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
@@ -1354,7 +1489,7 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
       bond->check_deferred(n, a, b, Fc);
     }
     // torques: F1 at B's nucleus, F2 at A's (levers and products before the stores)
-    const double *NA = r + BOND_NA, *NB = r + BOND_NB, *xa = x[a], *xb = x[b];
+    const double *NA = r + BOND_NA, *NB = r + BOND_NB, *xa = X(a), *xb = X(b);
     const double lab[3] = {NB[0] - xa[0], NB[1] - xa[1], NB[2] - xa[2]};
     const double laa[3] = {NA[0] - xa[0], NA[1] - xa[1], NA[2] - xa[2]};
     const double lbb[3] = {NB[0] - xb[0], NB[1] - xb[1], NB[2] - xb[2]};
@@ -1365,12 +1500,12 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     rbsn::cross(lbb, F1, c3);
     rbsn::cross(lba, F2, c4);
     if (NEWTON || a < nlocal) {
-      double *fa = f[a], *ta = torque[a];
+      double *fa = FF(a), *ta = TQ(a);
       for (int k = 0; k < 3; k++) fa[k] += F[k];
       for (int k = 0; k < 3; k++) ta[k] += c1[k] - c2[k];
     }
     if (NEWTON || b < nlocal) {
-      double *fb = f[b], *tb = torque[b];
+      double *fb = FF(b), *tb = TQ(b);
       for (int k = 0; k < 3; k++) fb[k] -= F[k];
       for (int k = 0; k < 3; k++) tb[k] += c4[k] - c3[k];
     }
@@ -1503,17 +1638,25 @@ void FixFictitiousStress::apply_forces()
   // nor the IDs (F is the force on a, whichever end of the record a is)
   double **facet = (MODE == FORCE_AVERAGE && fused_facets) ? facets : nullptr;
   fused_facets = 0;
-  constexpr int PREFETCH = 6;
+  if (nbondlist == 0) return;
+  // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays are contiguous): no
+  // load of a row pointer before each scattered access
+  double *x0 = x[0], *f0 = f[0], *t0 = torque[0];
+  const double *s0 = sf[0];
+  constexpr int PREFETCH = 6, PREFETCH_FACET = 16;
   for (int n = 0; n < nbondlist; n++) {
     if (facet && n + PREFETCH < nbondlist) {
+      // the facet rows further ahead: a stream, but the scattered grain rows below keep
+      // the hardware's stream prefetch from running far enough
+      if (n + PREFETCH_FACET < nbondlist) __builtin_prefetch(facet[n + PREFETCH_FACET]);
       // as in the bond loop: the grains' rows a few bonds ahead
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(sf[j]);
-        __builtin_prefetch(x[j]);
-        __builtin_prefetch(f[j], 1);
-        __builtin_prefetch(torque[j], 1);
+        __builtin_prefetch(s0 + 6 * j);
+        __builtin_prefetch(x0 + 3 * j);
+        __builtin_prefetch(f0 + 3 * j, 1);
+        __builtin_prefetch(t0 + 3 * j, 1);
       }
     }
     int a = bondlist[n][0], b = bondlist[n][1];
@@ -1521,7 +1664,7 @@ void FixFictitiousStress::apply_forces()
       const double *fc = facet[n];
       const double sg = fc[lsq::FACET_SIGN];
       if (sg == 0.0) continue;
-      const double *hn = fc + lsq::FACET_HN, *Sa = sf[a], *Sb = sf[b];
+      const double *hn = fc + lsq::FACET_HN, *Sa = s0 + 6 * a, *Sb = s0 + 6 * b;
       for (int k = 0; k < 3; k++) pm[k] = fc[lsq::FACET_P + k];
       const double S[6] = {Sa[0] + Sb[0], Sa[1] + Sb[1], Sa[2] + Sb[2],
                            Sa[3] + Sb[3], Sa[4] + Sb[4], Sa[5] + Sb[5]};
@@ -1548,19 +1691,19 @@ void FixFictitiousStress::apply_forces()
     }
     // levers and torques first, then the stores: f and torque alias nothing read here,
     // but the compiler cannot know it and would reload after each store
-    const double *xa = x[a], *xb = x[b];
+    const double *xa = x0 + 3 * a, *xb = x0 + 3 * b;
     const double la[3] = {pm[0] - xa[0], pm[1] - xa[1], pm[2] - xa[2]};
     const double lb[3] = {pm[0] - xb[0], pm[1] - xb[1], pm[2] - xb[2]};
     double ca[3], cb[3];
     rbsn::cross(la, F, ca);
     rbsn::cross(lb, F, cb);
     if (NEWTON || a < nlocal) {
-      double *fa = f[a], *ta = torque[a];
+      double *fa = f0 + 3 * a, *ta = t0 + 3 * a;
       for (int k = 0; k < 3; k++) fa[k] += F[k];
       for (int k = 0; k < 3; k++) ta[k] += ca[k];
     }
     if (NEWTON || b < nlocal) {
-      double *fb = f[b], *tb = torque[b];
+      double *fb = f0 + 3 * b, *tb = t0 + 3 * b;
       for (int k = 0; k < 3; k++) fb[k] -= F[k];
       for (int k = 0; k < 3; k++) tb[k] -= cb[k];
     }
@@ -1648,6 +1791,11 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
     for (int i = 0; i < n; i++) buf[m++] = stale[list[i]];
     return m;
   }
+  if (comm_stage == 9) {
+    for (int i = 0; i < n; i++)
+      for (int k = 0; k < 3; k++) buf[m++] = minv[list[i]][MI_P + k];
+    return m;
+  }
   if (comm_stage == 8) {
     for (int i = 0; i < n; i++) {
       const auto &l = blist[list[i]];
@@ -1688,6 +1836,11 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
     for (int i = first; i < first + n; i++) stale[i] = buf[m++];
     return;
   }
+  if (comm_stage == 9) {
+    for (int i = first; i < first + n; i++)
+      for (int k = 0; k < 3; k++) minv[i][MI_P + k] = buf[m++];
+    return;
+  }
   if (comm_stage == 8) {
     for (int i = first; i < first + n; i++)
       for (int k = 0; k < NSLICE; k++) {
@@ -1726,6 +1879,9 @@ void FixFictitiousStress::reverse_range(int &k0, int &k1) const
   } else if (comm_stage == 4) {
     k0 = SYM_S;
     k1 = NACC_SYM;
+  } else if (comm_stage == 10) {
+    k0 = ACC_M;    // compute_nuclei: a partner's ID and the nucleus offset of its record
+    k1 = ACC_M + 4;
   }
 }
 
@@ -1760,6 +1916,15 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
   int k0, k1;
   reverse_range(k0, k1);
   int m = 0;
+  if (comm_stage == 10) {
+    // the record of the partner with the smallest ID, as compute_nuclei chooses it
+    for (int i = 0; i < n; i++, m += 4) {
+      double *c = acc[list[i]] + ACC_M;
+      if (buf[m] >= 0.0 && (c[0] < 0.0 || buf[m] < c[0]))
+        for (int k = 0; k < 4; k++) c[k] = buf[m + k];
+    }
+    return;
+  }
   for (int i = 0; i < n; i++)
     for (int k = k0; k < k1; k++) acc[list[i]][k] += buf[m++];
 }

@@ -66,6 +66,11 @@ class FixFictitiousStress : public Fix {
   // *mode: 1 least-squares sums, 2 with the facet data, 3 the symmetric form's first pass
   // (LDEM::lsq::sym layout)
   double **begin_tally(double ***facet, int *mode);
+  // for bond_style rbsn/aniso, before its rotations: the grains' nucleus offsets (body
+  // frame, rows from column *col) where it should make their lab-frame nuclei, or nullptr;
+  // begin_tally's mode is then 4
+  double **nucleus_offsets(int *col);
+  int acc_stride() const { return nacc; }    // values per row of begin_tally's array
   double memory_usage() override;
 
   // stiffening of the lattice seen by explicit integration: max(1, M_max / E_R)
@@ -88,11 +93,12 @@ class FixFictitiousStress : public Fix {
   double check_dtc;   // its critical time step 2 / omega_max (0: not run)
   int nmax;
   double **acc;       // per grain: S (9) sums of the estimator, broken bonds (1), M (9)
-                      // sums where needed (LDEM::lsq layout), or the symmetric form's
+                      // and C (9) sums where needed (LDEM::lsq layout), or the symmetric form's
                       // sums (LDEM::lsq::sym layout)
   double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
                       // 1 if usable (1), the broken bonds it was made with (1); symmetric
                       // form: the broken bonds its weights were made with (MI_WBROKEN);
+                      // force average: the nucleus offset (3, also on ghosts) and C (9);
                       // moves with the grain (exchange, sort)
   double *stale;      // per grain: 1 where minv is out of date (this step's pass 2), or
                       // (symmetric form) where the broken bonds changed since the weights
@@ -113,8 +119,9 @@ class FixFictitiousStress : public Fix {
   double **wbuf;      // per grain, while the weights are handed to the bond records
   int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
                       // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
-                      // 3 its damage flags, 5 the M sums, 6 the stale flags, 7 and 8 the
-                      // broken-partner lists (reverse to the owners, forward to the ghosts)
+                      // 3 its damage flags, 5 the M and C sums, 6 the stale flags, 7 and 8
+                      // the broken-partner lists (reverse to the owners, forward to the
+                      // ghosts), 9 the nucleus offsets, 10 their candidates (reverse)
   int nacc;           // accumulator values per grain
   int fwd_sigma;      // symmetric form: the forward communication also carries sf
   bigint nskipped;    // this rank's grains without a usable strain estimate (last step)
@@ -126,6 +133,12 @@ class FixFictitiousStress : public Fix {
   int maxfacets;
   int fused_ready;    // the bond loop made this step's sums (begin_tally)
   int fused_facets;   // ... and the facet data
+  int nuc_valid;      // force average: the grains' nucleus offsets (minv, MI_P) are made
+  int nuc_ok;         // ... and every record's lie within NUC_TOL h of them
+  int nuc_step;       // this step's sums are made from the grains' nuclei
+  bigint nuc_natoms;  // the number of grains they were made for (a split changes it)
+  bigint nuc_ncalls;  // the neighbour build whose ghosts have them
+  double nuc_delta;   // the largest offset of a record's nucleus from its grain's / h
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 
@@ -134,6 +147,7 @@ class FixFictitiousStress : public Fix {
   void check_forces(double *out);
   void compute_strain_and_stress();
   void update_lsq_cache();
+  void compute_nuclei();
   void reverse_range(int &k0, int &k1) const;
   void setup_weights(int after_rupture = 0);
   void grow_facets();

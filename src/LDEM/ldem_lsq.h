@@ -31,8 +31,21 @@ namespace lsq {
    that the sum keeps the digits of the strain whatever its order (1 or more ranks).
    M changes only when the grain's set of intact bonds does (a rupture, a split).
    Pass 1, every step: T (9) and the number of broken bonds (its key: a grain whose count
-   changed needs a new M^-1); pass 2, only for such grains: M (9). */
-static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, NACC = 19;
+   changed needs a new M^-1); pass 2, only for such grains: M (9) and C (9, below).
+
+   Grain nuclei.  D is (x_B + R_B p_B) - (x_A + R_A p_A) with the nucleus offsets p of
+   the bond's record (body frames): two rotations per bond.  Every record of a grain
+   holds the same nucleus up to round-off (each bond's two ends were made by one of the
+   two grains, from its own face), so the bond style can make each grain's nucleus in
+   the lab frame once per step, X = x + R p (p: one record's offset, chosen alike on every
+   rank by the fix), and D = X_B - X_A needs no rotation.  What that changes, the offsets
+   delta = p - p_rec of each end (1e-11 h on a 10^4-grain box), is added back per grain:
+   with R_A^T R_B = R(q0) (the record's reference relative rotation)
+     T_A += R_A C_A,  C_A = sum (delta_A - R(q0) delta_B) (x) (A m_A),
+     T_B += R_B C_B,  C_B = sum (R(q0)^T delta_A - delta_B) (x) (A m_B),
+   exact while the relative rotation is the reference one, else off by the relative
+   rotation times |delta| (1e-11 h times the strain). */
+static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, ACC_C = 19, NACC = 28;
 
 // one bond end: T += u (x) (A m)
 LDEM_HOT void tally_t(double *t, const double *u, double area, const double *m)
@@ -96,6 +109,48 @@ LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, 
     rbsn::matvec(Rb, rec + REC_NB, m);
     for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
     tally_t(t_b, u, area, rec + REC_NB);
+  }
+}
+
+/* the same as tally_bond from the grains' lab-frame nuclei XA, XB: no rotation
+   of the record's nucleus offsets; nla: R_A n (the spring kernel's facet normal) */
+LDEM_HOT void tally_bond_nuclei(const double *rec, const double *XA, const double *XB,
+                                const double *Rb, const double *nla, double *t_a, double *t_b)
+{
+  double D[3], m[3], u[3];
+  for (int k = 0; k < 3; k++) D[k] = XB[k] - XA[k];
+  const double h = rec[REC_H], area = rec[REC_KA] * h;
+  if (t_a) {
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
+    tally_t(t_a, u, area, rec + REC_N);
+  }
+  if (t_b) {
+    rbsn::matvec(Rb, rec + REC_NB, m);
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
+    tally_t(t_b, u, area, rec + REC_NB);
+  }
+}
+
+/* both ends of an intact bond: the corrections C (body frames) of tally_bond_nuclei for
+   the grains' nucleus offsets pa, pb (body frames) */
+inline void tally_bond_c(const double *rec, const double *pa, const double *pb, double *c_a,
+                         double *c_b)
+{
+  double Q[9], da[3], db[3], v[3];
+  rbsn::quat_to_mat(rec + REC_Q0, Q);    // R_A^T R_B of the reference state
+  for (int k = 0; k < 3; k++) {
+    da[k] = pa[k] - rec[REC_PA + k];
+    db[k] = pb[k] - rec[REC_PB + k];
+  }
+  const double area = rec[REC_KA] * rec[REC_H];
+  if (c_a) {
+    rbsn::matvec(Q, db, v);
+    for (int k = 0; k < 3; k++) v[k] = da[k] - v[k];
+    tally_t(c_a, v, area, rec + REC_N);
+  }
+  if (c_b) {
+    for (int k = 0; k < 3; k++) v[k] = Q[k] * da[0] + Q[3 + k] * da[1] + Q[6 + k] * da[2] - db[k];
+    tally_t(c_b, v, area, rec + REC_NB);
   }
 }
 
