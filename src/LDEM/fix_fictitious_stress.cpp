@@ -804,15 +804,20 @@ void FixFictitiousStress::compute_nuclei()
   // the intact bonds only: a broken facet's record (a contact, such as a split's cleavage
   // facet, whose nuclei are the grains' centres) never enters the sums
   const int frac = bond->fracture_on;
-  for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    const double *rec = bondstore[n];
-    if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+  auto each_intact = [&](auto &&fn) {
+    for (int n = 0; n < nbondlist; n++) {
+      if (bondlist[n][2] <= 0) continue;
+      int a = bondlist[n][0], b = bondlist[n][1];
+      record::order_ends(tag, a, b);
+      const double *rec = bondstore[n];
+      if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+      fn(a, b, rec);
+    }
+  };
+  each_intact([&](int a, int b, const double *rec) {
     offer(a, tag[b], rec + REC_PA);
     offer(b, tag[a], rec + REC_PB);
-  }
+  });
   if (force->newton_bond) {
     comm_stage = 10;
     comm->reverse_comm(this);
@@ -824,18 +829,13 @@ void FixFictitiousStress::compute_nuclei()
   comm_stage = 0;
   nuc_ncalls = neighbor->ncalls;
   double dmax = 0.0;
-  for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) continue;
-    int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    const double *rec = bondstore[n];
-    if (frac && rec[REC_STATE] != BOND_INTACT) continue;
+  each_intact([&](int a, int b, const double *rec) {
     const double ih = 1.0 / rec[REC_H];
     for (int k = 0; k < 3; k++) {
       dmax = MAX(dmax, fabs(minv[a][MI_P + k] - rec[REC_PA + k]) * ih);
       dmax = MAX(dmax, fabs(minv[b][MI_P + k] - rec[REC_PB + k]) * ih);
     }
-  }
+  });
   MPI_Allreduce(&dmax, &nuc_delta, 1, MPI_DOUBLE, MPI_MAX, world);
   nuc_ok = nuc_delta <= NUC_TOL;
   nuc_valid = 1;

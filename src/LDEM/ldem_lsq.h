@@ -87,21 +87,16 @@ LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *x
   }
 }
 
-/* both ends of an intact bond (a: the smaller ID): T of each end that this rank keeps
-   (t_a, t_b: the end is owned here or newton bond is on; else nullptr).  nla: R_A n if
-   the caller has it (the spring kernel's facet normal), else nullptr.  B's reference
-   vector is -h n_B and its u is -(R_B^T D - h n_B): the two signs cancel. */
-LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
-                       const double *Rb, const double *nla, double *t_a, double *t_b)
+/* both ends of an intact bond from its nucleus vector D (lab frame) and R_A n (nla):
+   T of each end that this rank keeps (t_a, t_b: the end is owned here or newton bond is
+   on; else nullptr).  B's reference vector is -h n_B and its u is -(R_B^T D - h n_B): the
+   two signs cancel. */
+LDEM_HOT void tally_ends(const double *rec, const double *D, const double *Rb,
+                         const double *nla, double *t_a, double *t_b)
 {
-  double D[3], m[3], u[3];
-  nucleus_vector(rec, xa, xb, Ra, Rb, D);
+  double m[3], u[3];
   const double h = rec[REC_H], area = rec[REC_KA] * h;    // w h = A (the record's share)
   if (t_a) {
-    if (!nla) {
-      rbsn::matvec(Ra, rec + REC_N, m);
-      nla = m;
-    }
     for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
     tally_t(t_a, u, area, rec + REC_N);
   }
@@ -112,23 +107,27 @@ LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, 
   }
 }
 
-/* the same as tally_bond from the grains' lab-frame nuclei XA, XB: no rotation
-   of the record's nucleus offsets; nla: R_A n (the spring kernel's facet normal) */
+/* both ends of an intact bond (a: the smaller ID), D from the record's nucleus offsets;
+   nla: R_A n if the caller has it (the spring kernel's facet normal), else nullptr */
+LDEM_HOT void tally_bond(const double *rec, const double *xa, const double *xb, const double *Ra,
+                       const double *Rb, const double *nla, double *t_a, double *t_b)
+{
+  double D[3], m[3];
+  nucleus_vector(rec, xa, xb, Ra, Rb, D);
+  if (t_a && !nla) {
+    rbsn::matvec(Ra, rec + REC_N, m);
+    nla = m;
+  }
+  tally_ends(rec, D, Rb, nla, t_a, t_b);
+}
+
+/* the same from the grains' lab-frame nuclei XA, XB: no rotation of the record's
+   nucleus offsets; nla: R_A n (the spring kernel's facet normal) */
 LDEM_HOT void tally_bond_nuclei(const double *rec, const double *XA, const double *XB,
                                 const double *Rb, const double *nla, double *t_a, double *t_b)
 {
-  double D[3], m[3], u[3];
-  for (int k = 0; k < 3; k++) D[k] = XB[k] - XA[k];
-  const double h = rec[REC_H], area = rec[REC_KA] * h;
-  if (t_a) {
-    for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
-    tally_t(t_a, u, area, rec + REC_N);
-  }
-  if (t_b) {
-    rbsn::matvec(Rb, rec + REC_NB, m);
-    for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
-    tally_t(t_b, u, area, rec + REC_NB);
-  }
+  const double D[3] = {XB[0] - XA[0], XB[1] - XA[1], XB[2] - XA[2]};
+  tally_ends(rec, D, Rb, nla, t_a, t_b);
 }
 
 /* both ends of an intact bond: the corrections C (body frames) of tally_bond_nuclei for
