@@ -290,11 +290,10 @@ void BondRBSNAniso::update_rotations(double **pnuc, int col)
   // and the lab-frame nuclei x + R p (fix fictitious-stress, force average)
   double **x = atom->x;
   for (int i = 0; i < nall; i++) {
-    double *R = rotmat[i];
+    double *R = rotmat[i], v[3];
     rbsn::quat_to_mat(quat[i], R);
-    const double *p = pnuc[i] + col;
-    for (int k = 0; k < 3; k++)
-      R[9 + k] = x[i][k] + (R[3 * k] * p[0] + R[3 * k + 1] * p[1] + R[3 * k + 2] * p[2]);
+    rbsn::matvec(R, pnuc[i] + col, v);
+    for (int k = 0; k < 3; k++) R[9 + k] = x[i][k] + v[k];
   }
 }
 
@@ -580,16 +579,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
   // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays, the rotations and the
   // fix's accumulators are contiguous): no load of a row pointer before each scattered
   // access (-3 % of the loop)
-  double *const x0 = x[0], *const f0 = f[0], *const t0 = torque[0], *const r0 = rotmat[0];
-  const double *const q0 = quat[0];
-  double *const a0 = facc ? facc[0] : nullptr;
-  const int as = fs_stride;
-  auto X = [x0](int j) { return x0 + 3 * j; };
-  auto FF = [f0](int j) { return f0 + 3 * j; };
-  auto TQ = [t0](int j) { return t0 + 3 * j; };
-  auto RM = [r0](int j) { return r0 + NROT * j; };
-  auto QU = [q0](int j) { return q0 + 4 * j; };
-  auto AC = [a0, as](int j) { return a0 + (long) as * j; };
+  const rbsn::Rows<double> X{x[0], 3}, FF{f[0], 3}, TQ{torque[0], 3}, RM{rotmat[0], NROT},
+      AC{facc ? facc[0] : nullptr, fs_stride};
+  const rbsn::Rows<const double> QU{quat[0], 4};
   constexpr int SIGN = lsq::FACET_SIGN, HN = lsq::FACET_HN;
   constexpr int PREFETCH = 6, PREFETCH_REC = 24;
 

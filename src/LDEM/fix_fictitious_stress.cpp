@@ -82,7 +82,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), fused_ready(0), fused_facets(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
-    nuc_natoms(-1), nuc_ncalls(-1), nuc_delta(0.0), avec(nullptr), bond(nullptr)
+    nuc_natoms(-1), nuc_ncalls(-1), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
     utils::missing_cmd_args(FLERR, "fix fictitious-stress (E1 E2 G12 nu12 nu23)", error);
@@ -779,6 +779,16 @@ void FixFictitiousStress::compute_strain_and_stress()
    reneighbouring.  C follows in update_lsq_cache.
 ------------------------------------------------------------------------- */
 
+// compute_nuclei's rule: c = (partner ID, offset; ID -1: none) takes the offset of the
+// record to the partner with the smallest ID
+static void nucleus_candidate(double *c, double partner, const double *p)
+{
+  if (c[0] < 0.0 || partner < c[0]) {
+    c[0] = partner;
+    for (int k = 0; k < 3; k++) c[1 + k] = p[k];
+  }
+}
+
 void FixFictitiousStress::compute_nuclei()
 {
   const int nlocal = atom->nlocal;
@@ -794,12 +804,7 @@ void FixFictitiousStress::compute_nuclei()
     for (int k = 1; k < 4; k++) acc[i][ACC_M + k] = 0.0;
   }
   auto offer = [&](int i, tagint partner, const double *p) {
-    double *c = acc[i] + ACC_M;
-    const double t = (double) partner;
-    if (c[0] < 0.0 || t < c[0]) {
-      c[0] = t;
-      for (int k = 0; k < 3; k++) c[1 + k] = p[k];
-    }
+    nucleus_candidate(acc[i] + ACC_M, (double) partner, p);
   };
   // the intact bonds only: a broken facet's record (a contact, such as a split's cleavage
   // facet, whose nuclei are the grains' centres) never enters the sums
@@ -836,8 +841,9 @@ void FixFictitiousStress::compute_nuclei()
       dmax = MAX(dmax, fabs(minv[b][MI_P + k] - rec[REC_PB + k]) * ih);
     }
   });
-  MPI_Allreduce(&dmax, &nuc_delta, 1, MPI_DOUBLE, MPI_MAX, world);
-  nuc_ok = nuc_delta <= NUC_TOL;
+  double delta = 0.0;
+  MPI_Allreduce(&dmax, &delta, 1, MPI_DOUBLE, MPI_MAX, world);
+  nuc_ok = delta <= NUC_TOL;
   nuc_valid = 1;
   nuc_natoms = atom->natoms;
   cache_ok = 0;    // C for these offsets, this step
@@ -1426,13 +1432,8 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
   constexpr int PREFETCH = 6;
   if (nbondlist == 0) return;
   // the per-grain rows by index arithmetic (contiguous arrays), as in apply_forces
-  double *const x0 = x[0], *const f0 = f[0], *const t0 = torque[0];
-  const double *const ts0 = ts[0], *const sf0 = sf[0];
-  auto X = [x0](int j) { return x0 + 3 * j; };
-  auto FF = [f0](int j) { return f0 + 3 * j; };
-  auto TQ = [t0](int j) { return t0 + 3 * j; };
-  auto TS = [ts0](int j) { return ts0 + NTS * j; };
-  auto SF = [sf0](int j) { return sf0 + 6 * j; };
+  const rbsn::Rows<double> X{x[0], 3}, FF{f[0], 3}, TQ{torque[0], 3};
+  const rbsn::Rows<const double> TS{ts[0], NTS}, SF{sf[0], 6};
 
   for (int n = 0; n < nbondlist; n++) {
     if (n + PREFETCH < nbondlist) {
@@ -1641,8 +1642,8 @@ void FixFictitiousStress::apply_forces()
   if (nbondlist == 0) return;
   // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays are contiguous): no
   // load of a row pointer before each scattered access
-  double *x0 = x[0], *f0 = f[0], *t0 = torque[0];
-  const double *s0 = sf[0];
+  const rbsn::Rows<double> X{x[0], 3}, FF{f[0], 3}, TQ{torque[0], 3};
+  const rbsn::Rows<const double> SF{sf[0], 6};
   constexpr int PREFETCH = 6, PREFETCH_FACET = 16;
   for (int n = 0; n < nbondlist; n++) {
     if (facet && n + PREFETCH < nbondlist) {
@@ -1653,10 +1654,10 @@ void FixFictitiousStress::apply_forces()
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(s0 + 6 * j);
-        __builtin_prefetch(x0 + 3 * j);
-        __builtin_prefetch(f0 + 3 * j, 1);
-        __builtin_prefetch(t0 + 3 * j, 1);
+        __builtin_prefetch(SF(j));
+        __builtin_prefetch(X(j));
+        __builtin_prefetch(FF(j), 1);
+        __builtin_prefetch(TQ(j), 1);
       }
     }
     int a = bondlist[n][0], b = bondlist[n][1];
@@ -1664,7 +1665,7 @@ void FixFictitiousStress::apply_forces()
       const double *fc = facet[n];
       const double sg = fc[lsq::FACET_SIGN];
       if (sg == 0.0) continue;
-      const double *hn = fc + lsq::FACET_HN, *Sa = s0 + 6 * a, *Sb = s0 + 6 * b;
+      const double *hn = fc + lsq::FACET_HN, *Sa = SF(a), *Sb = SF(b);
       for (int k = 0; k < 3; k++) pm[k] = fc[lsq::FACET_P + k];
       const double S[6] = {Sa[0] + Sb[0], Sa[1] + Sb[1], Sa[2] + Sb[2],
                            Sa[3] + Sb[3], Sa[4] + Sb[4], Sa[5] + Sb[5]};
@@ -1691,19 +1692,19 @@ void FixFictitiousStress::apply_forces()
     }
     // levers and torques first, then the stores: f and torque alias nothing read here,
     // but the compiler cannot know it and would reload after each store
-    const double *xa = x0 + 3 * a, *xb = x0 + 3 * b;
+    const double *xa = X(a), *xb = X(b);
     const double la[3] = {pm[0] - xa[0], pm[1] - xa[1], pm[2] - xa[2]};
     const double lb[3] = {pm[0] - xb[0], pm[1] - xb[1], pm[2] - xb[2]};
     double ca[3], cb[3];
     rbsn::cross(la, F, ca);
     rbsn::cross(lb, F, cb);
     if (NEWTON || a < nlocal) {
-      double *fa = f0 + 3 * a, *ta = t0 + 3 * a;
+      double *fa = FF(a), *ta = TQ(a);
       for (int k = 0; k < 3; k++) fa[k] += F[k];
       for (int k = 0; k < 3; k++) ta[k] += ca[k];
     }
     if (NEWTON || b < nlocal) {
-      double *fb = f0 + 3 * b, *tb = t0 + 3 * b;
+      double *fb = FF(b), *tb = TQ(b);
       for (int k = 0; k < 3; k++) fb[k] -= F[k];
       for (int k = 0; k < 3; k++) tb[k] -= cb[k];
     }
@@ -1918,11 +1919,8 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
   int m = 0;
   if (comm_stage == 10) {
     // the record of the partner with the smallest ID, as compute_nuclei chooses it
-    for (int i = 0; i < n; i++, m += 4) {
-      double *c = acc[list[i]] + ACC_M;
-      if (buf[m] >= 0.0 && (c[0] < 0.0 || buf[m] < c[0]))
-        for (int k = 0; k < 4; k++) c[k] = buf[m + k];
-    }
+    for (int i = 0; i < n; i++, m += 4)
+      if (buf[m] >= 0.0) nucleus_candidate(acc[list[i]] + ACC_M, buf[m], buf + m + 1);
     return;
   }
   for (int i = 0; i < n; i++)

@@ -138,7 +138,6 @@ class FixFictitiousStress : public Fix {
   int nuc_step;       // this step's sums are made from the grains' nuclei
   bigint nuc_natoms;  // the number of grains they were made for (a split changes it)
   bigint nuc_ncalls;  // the neighbour build whose ghosts have them
-  double nuc_delta;   // the largest offset of a record's nucleus from its grain's / h
   class AtomVecGrain *avec;
   class BondRBSNAniso *bond;
 

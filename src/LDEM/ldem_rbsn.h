@@ -80,6 +80,15 @@ enum RecordIndex {
 
 namespace rbsn {
 
+  // the rows of a contiguous 2D array (LAMMPS' per-atom arrays, memory->create) by index
+  // arithmetic: row j without loading its row pointer first (the hot loops' scattered
+  // accesses otherwise wait for that load)
+  template <class T> struct Rows {
+    T *base;
+    int stride;
+    T *operator()(int j) const { return base + (long) stride * j; }
+  };
+
   inline void matvec(const double *R, const double *v, double *out)
   {
     out[0] = R[0] * v[0] + R[1] * v[1] + R[2] * v[2];
