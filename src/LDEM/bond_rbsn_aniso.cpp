@@ -43,6 +43,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
+    hot(nullptr), maxhot(0), nhot(-1), hot_ncalls(-1), hot_src(nullptr),
     fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0)
 {
   writedata = 1;
@@ -69,6 +70,7 @@ BondRBSNAniso::~BondRBSNAniso()
   delete[] id_fix_history;
   delete[] id_fix_store_local;
   memory->destroy(rotmat);
+  memory->destroy(hot);
   memory->destroy(commbuf);
   memory->destroy(bstate);
   if (allocated) {
@@ -224,6 +226,7 @@ void BondRBSNAniso::init_style()
 {
   if (!dynamic_cast<AtomVecGrain *>(atom->style_match("grain")))
     error->all(FLERR, "Bond style rbsn/aniso requires atom_style grain");
+  nhot = -1;    // the bond loop's copy of the records: made again at this run's setup
   fracture_on = 0;
   for (int t = 1; t <= atom->nbondtypes; t++)
     if (breakable[t]) fracture_on = 1;
@@ -499,6 +502,7 @@ void BondRBSNAniso::ensure_records()
   if (!fix_bond_history->stored_flag) {
     fix_bond_history->stored_flag = true;
     store_records();
+    nhot = -1;    // the bond loop's copy of them
   }
 }
 
@@ -527,6 +531,9 @@ void BondRBSNAniso::compute(int eflag, int vflag)
     fs_stride = fict->acc_stride();
     fs_groupbit = fict->groupbit;
   }
+  // the loops that read only the bond loop's part of the records: the springs, with or
+  // without fracture, and the force average's sums
+  if (!fs_acc || fs_mode == 2 || fs_mode == 4) refresh_hot();
   const int newton = force->newton_bond;
   if (fracture_on) {
     if (evflag) newton ? eval_fict<1, 1, 1>() : eval_fict<0, 1, 1>();
@@ -543,6 +550,36 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval_fict()
   else if (fs_mode == 3) eval<NEWTON, EVFLAG, FRAC, 3>();
   else if (!fs_facet) eval<NEWTON, EVFLAG, FRAC, 1>();
   else eval<NEWTON, EVFLAG, FRAC, 2>();
+}
+
+/* ----------------------------------------------------------------------
+   the bond loop's copy of the records' first REC_HOT values, made again
+   after every neighbour build (the history fix then gathers bondstore
+   anew from the grains) or when bondstore moved or the bond list changed
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::refresh_hot()
+{
+  double **bondstore = fix_bond_history->bondstore;
+  const int nbondlist = neighbor->nbondlist;
+  // (init_style sets nhot = -1 before every run: LAMMPS resets neighbor->ncalls to 0
+  // after the neighbour build of each setup, so the count alone would miss that build)
+  if (nhot == nbondlist && hot_ncalls == neighbor->ncalls && hot_src == bondstore) return;
+  if (nbondlist > maxhot) {
+    maxhot = nbondlist + nbondlist / 8 + 16;
+    memory->destroy(hot);
+    memory->create(hot, maxhot, REC_HOT, "bond:hot");
+  }
+  int **bondlist = neighbor->bondlist;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;    // not read
+    const double *r = bondstore[n];
+    double *h = hot[n];
+    for (int k = 0; k < REC_HOT; k++) h[k] = r[k];
+  }
+  nhot = nbondlist;
+  hot_ncalls = neighbor->ncalls;
+  hot_src = bondstore;
 }
 
 /* ----------------------------------------------------------------------
@@ -576,6 +613,10 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
   const int fbit = fs_groupbit;
   const bool fnuc = fs_mode == 4;
   if (nbondlist == 0) return;
+  // the records' first REC_HOT values (refresh_hot) where this loop reads no more: the
+  // springs and the force average's sums from the grains' nuclei; else the records
+  const bool use_hot = FICT == 0 || (FICT == 2 && fnuc);
+  double **hotrec = use_hot ? hot : bondstore;
   // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays, the rotations and the
   // fix's accumulators are contiguous): no load of a row pointer before each scattered
   // access (-3 % of the loop)
@@ -610,9 +651,16 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     // (the bond loop -5 % at 1e4 grains without and -2 % with the fictitious stress, -4 %
     // at 1e5 with it)
     if (n + PREFETCH_REC < nbondlist) {
-      const char *r = (const char *) bondstore[n + PREFETCH_REC];
-      constexpr int bytes = FICT == 3 ? 384 : ((FICT || FRAC) ? 320 : 192);
-      for (int l = 0; l < bytes; l += 64) __builtin_prefetch(r + l);
+      if (use_hot) {
+        // a row of 232 bytes: its first and last byte and the lines between
+        const char *r = (const char *) hot[n + PREFETCH_REC];
+        for (int l = 0; l < 8 * REC_HOT; l += 64) __builtin_prefetch(r + l);
+        __builtin_prefetch(r + 8 * REC_HOT - 1);
+      } else {
+        const char *r = (const char *) bondstore[n + PREFETCH_REC];
+        constexpr int bytes = FICT == 3 ? 384 : 320;
+        for (int l = 0; l < bytes; l += 64) __builtin_prefetch(r + l);
+      }
     }
     const int type = bondlist[n][2];
     if (type <= 0) {
@@ -629,12 +677,13 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     double *fc = FICT == 2 ? ffacet[n] : (FICT == 3 ? kf : nullptr);
     double ebond;
     if (!FRAC) {
-      ebond = rbsn_bond(bondstore[n], E[type], alpha[type], X(a), X(b), RM(a), RM(b),
+      ebond = rbsn_bond(hotrec[n], E[type], alpha[type], X(a), X(b), RM(a), RM(b),
                         QU(a), QU(b), F, TA, TB, nullptr, fc);
     } else {
-      double *rec = bondstore[n];
+      const double *rec = hotrec[n];
       if (rec[REC_STATE] != BOND_INTACT) {
-        ebond = rbsn_contact(rec, contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
+        // a contact: its history is in the full record
+        ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
       } else {
         BondState st;
         ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
@@ -660,7 +709,8 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
               break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
               // from this step on the facet is a contact
               const double espring = ebond;
-              ebond = rbsn_contact(rec, contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
+              ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F,
+                                   TA, TB);
               erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
             }
           }
@@ -697,7 +747,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
                           (NEWTON || b < nlocal) ? AC(b) : nullptr, swapped ? -1.0 : 1.0,
                           ffacet[n]);
     } else if (FICT) {
-      const double *rec = bondstore[n];
+      const double *rec = hotrec[n];
       if (!(mask[a] & mask[b] & fbit)) {
         if (FICT == 2) fc[SIGN] = 0.0;
       } else if (FRAC && rec[REC_STATE] != BOND_INTACT) {
@@ -711,7 +761,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         if (FICT == 2 && fnuc)
           // the grains' lab-frame nuclei from the fix: D without rotating the offsets
           lsq::tally_bond_nuclei(rec, RM(a) + 9, RM(b) + 9, RM(b), fc + HN, ta, tb);
-        else
+        else    // (the records' own nucleus offsets: not in the copy, so rec is the record)
           lsq::tally_bond(rec, X(a), X(b), RM(a), RM(b), FICT == 2 ? fc + HN : nullptr,
                           ta, tb);
         // (point and normal from rbsn_bond above: the bond is intact, so the spring
@@ -738,6 +788,7 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
   const int type = neighbor->bondlist[n][2];
   double *rec = fix_bond_history->bondstore[n];
   rec[REC_STATE] = mode;
+  if (n < nhot && hot_src == fix_bond_history->bondstore) hot[n][REC_STATE] = mode;
   nbreak_local++;
   const ContactParams cw = {contact[type].kc * rec[REC_KW], contact[type].kt * rec[REC_KW],
                            contact[type].mu};
@@ -916,9 +967,15 @@ void BondRBSNAniso::grain_stress_tally(double **S)
 
 /* ---------------------------------------------------------------------- */
 
+// a restart file's records are in the memory layout of the build that wrote it: the
+// bond style's restart data starts with this mark and the layout (LDEM::REC_LAYOUT)
+static constexpr int RESTART_MARK = 0x4c44454d;    // "LDEM"
+
 void BondRBSNAniso::write_restart(FILE *fp)
 {
   const int nt = atom->nbondtypes;
+  const int head[3] = {RESTART_MARK, REC_LAYOUT, REC_SIZE};
+  fwrite(head, sizeof(int), 3, fp);
   fwrite(&E[1], sizeof(double), nt, fp);
   fwrite(&alpha[1], sizeof(double), nt, fp);
   fwrite(&breakable[1], sizeof(int), nt, fp);
@@ -929,6 +986,14 @@ void BondRBSNAniso::write_restart(FILE *fp)
 void BondRBSNAniso::read_restart(FILE *fp)
 {
   allocate();
+  int head[3] = {0, 0, 0};
+  if (comm->me == 0) utils::sfread(FLERR, head, sizeof(int), 3, fp, nullptr, error);
+  MPI_Bcast(head, 3, MPI_INT, 0, world);
+  if (head[0] != RESTART_MARK || head[1] != REC_LAYOUT || head[2] != REC_SIZE)
+    error->all(FLERR, "Bond style rbsn/aniso: this restart file was written by an LDEM build "
+               "with another layout of the bond records (layout {}, this build {}); write a data "
+               "file with write_data from that build and read it with read_data",
+               head[0] == RESTART_MARK ? head[1] : 1, REC_LAYOUT);
   if (comm->me == 0) {
     utils::sfread(FLERR, &E[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);
     utils::sfread(FLERR, &alpha[1], sizeof(double), atom->nbondtypes, fp, nullptr, error);

@@ -122,6 +122,16 @@ class BondRBSNAniso : public Bond {
   double **rotmat;    // rotation matrices of local + ghost grains, row-major (9), and
                       // with fix fictitious-stress force average the lab-frame nucleus (3)
   double **commbuf;   // one bond record per grain, while the records are stored
+  // the bond loop's part of every record (LDEM::REC_HOT values), by bond-list index: a copy
+  // of the history fix's bondstore made after each neighbour build (refresh_hot), so that
+  // the loop streams 232 bytes per bond instead of the whole record; a rupture updates
+  // both (break_bond).  The full records stay where the contacts, the nuclei, the
+  // symmetric form and the output read them.
+  double **hot;
+  int maxhot, nhot;
+  bigint hot_ncalls;
+  double **hot_src;
+  void refresh_hot();
 
   class FixStoreLocal *fix_store_local;
   char *id_fix_store_local;

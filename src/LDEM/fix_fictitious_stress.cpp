@@ -37,8 +37,9 @@ using namespace LDEM;
 // per grain: the least-squares sums T (9), the number of broken bonds, and where its
 // cached M^-1 is out of date, M (9) (LDEM::lsq layout; S = R^T T)
 using LDEM::lsq::ACC_BROKEN;
-using LDEM::lsq::ACC_C;
-using LDEM::lsq::ACC_M;
+using LDEM::lsq::ACCM_C;
+using LDEM::lsq::ACCM_M;
+using LDEM::lsq::NACCM;
 using LDEM::lsq::NACC;
 using LDEM::lsq::NACC1;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
@@ -46,9 +47,14 @@ using LDEM::lsq::NACC1;
 // force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
 // correction C of the sums made from it (9; LDEM::lsq, "Grain nuclei")
 static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, MI_P = 12, MI_C = 15, NMI = 24;
-// largest offset of a record's nucleus from its grain's, relative to h, for which the
-// bond loop uses the grains' nuclei (1.3e-11 measured on a 10^4-grain box)
-static constexpr double NUC_TOL = 1e-9;
+// largest offset delta of a record's nucleus from its grain's, relative to h, for which
+// the bond loop uses the grains' nuclei. Measured on boxes of 1e4 / 1e5 / 1e6 grains:
+// 1.2e-11 / 3.5e-9 / 9.6e-9 (the round-off of the data file's geometry in the nucleus fit
+// of the worst grain grows with the specimen). After the correction C a bond's term is
+// off by |R_A^T R_B - R(q0)| delta, its relative rotation since the reference state times
+// delta: against the term itself (the strain times h) a relative error of about delta / h
+// where relative rotations are of the order of the strain
+static constexpr double NUC_TOL = 1e-6;
 // the broken-partner lists travel in slices of this many IDs (stages 7 and 8)
 static constexpr int NSLICE = 16;
 // symmetric form: pass 1 sums u (x) g (9), the broken bonds and the bonds without valid
@@ -77,7 +83,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
     condmax(1e8), condbroken(25.0), check_mode(-1), check_iter(60), check_done(0),
     check_ratio(0.0), check_dtc(0.0),
-    nmax(0), acc(nullptr), minv(nullptr), stale(nullptr), wb_init(0), ereleased(0.0),
+    nmax(0), acc(nullptr), accm(nullptr), minv(nullptr), stale(nullptr), wb_init(0), ereleased(0.0),
     nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
     sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
@@ -188,7 +194,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   thermo_virial = 1;
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
   comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 6 : 6);
-  comm_reverse = nacc;
+  comm_reverse = fmode == FORCE_SYMMETRIC ? nacc : NACCM;    // stage 5 (M, C) the widest
   // the least-squares forms keep each grain's M^-1 with the grain, the symmetric form the
   // count of broken bonds its weights were made with
   maxexchange = NMI;
@@ -210,6 +216,7 @@ FixFictitiousStress::~FixFictitiousStress()
   memory->destroy(minv);
   memory->destroy(stale);
   memory->destroy(acc);
+  memory->destroy(accm);
   memory->destroy(sf);
   memory->destroy(gl);
   memory->destroy(ts);
@@ -304,11 +311,13 @@ void FixFictitiousStress::grow()
   if (atom->nmax > nmax) {
     nmax = atom->nmax;
     memory->destroy(acc);
+    memory->destroy(accm);
     memory->destroy(sf);
     memory->destroy(gl);
     memory->destroy(ts);
     memory->destroy(stale);
     memory->create(acc, nmax, nacc, "fictitious-stress:acc");
+    if (fmode != FORCE_SYMMETRIC) memory->create(accm, nmax, NACCM, "fictitious-stress:accm");
     memory->create(stale, nmax, "fictitious-stress:stale");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
@@ -798,13 +807,13 @@ void FixFictitiousStress::compute_nuclei()
   const int nbondlist = neighbor->nbondlist;
   double **bondstore = bond->history()->bondstore;
   grow();
-  // scratch in acc (M is summed afresh this step): partner ID (-1: none), offset
+  // scratch in accm (M is summed afresh this step): partner ID (-1: none), offset
   for (int i = 0; i < nall; i++) {
-    acc[i][ACC_M] = -1.0;
-    for (int k = 1; k < 4; k++) acc[i][ACC_M + k] = 0.0;
+    accm[i][0] = -1.0;
+    for (int k = 1; k < 4; k++) accm[i][k] = 0.0;
   }
   auto offer = [&](int i, tagint partner, const double *p) {
-    nucleus_candidate(acc[i] + ACC_M, (double) partner, p);
+    nucleus_candidate(accm[i], (double) partner, p);
   };
   // the intact bonds only: a broken facet's record (a contact, such as a split's cleavage
   // facet, whose nuclei are the grains' centres) never enters the sums
@@ -828,7 +837,7 @@ void FixFictitiousStress::compute_nuclei()
     comm->reverse_comm(this);
   }
   for (int i = 0; i < nlocal; i++)
-    for (int k = 0; k < 3; k++) minv[i][MI_P + k] = acc[i][ACC_M + 1 + k];
+    for (int k = 0; k < 3; k++) minv[i][MI_P + k] = accm[i][1 + k];
   comm_stage = 9;
   comm->forward_comm(this);
   comm_stage = 0;
@@ -889,7 +898,7 @@ void FixFictitiousStress::update_lsq_cache()
   double **bondstore = bond->history()->bondstore;
   const int frac = bond->fracture_on;
   for (int i = 0; i < nall; i++)
-    for (int k = ACC_M; k < NACC; k++) acc[i][k] = 0.0;
+    for (int k = 0; k < NACCM; k++) accm[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
@@ -900,10 +909,10 @@ void FixFictitiousStress::update_lsq_cache()
     if (!(mask[a] & mask[b] & groupbit)) continue;
     const double *rec = bondstore[n];
     if (frac && rec[REC_STATE] != BOND_INTACT) continue;
-    lsq::tally_bond_m(rec, la ? acc[a] + ACC_M : nullptr, lb ? acc[b] + ACC_M : nullptr);
+    lsq::tally_bond_m(rec, la ? accm[a] + ACCM_M : nullptr, lb ? accm[b] + ACCM_M : nullptr);
     if (nuc_ok)
-      lsq::tally_bond_c(rec, minv[a] + MI_P, minv[b] + MI_P, la ? acc[a] + ACC_C : nullptr,
-                        lb ? acc[b] + ACC_C : nullptr);
+      lsq::tally_bond_c(rec, minv[a] + MI_P, minv[b] + MI_P, la ? accm[a] + ACCM_C : nullptr,
+                        lb ? accm[b] + ACCM_C : nullptr);
   }
   if (newton) {
     comm_stage = 5;
@@ -914,9 +923,9 @@ void FixFictitiousStress::update_lsq_cache()
     if (stale[i] == 0.0) continue;
     double *Mi = minv[i];
     const double cmax = acc[i][ACC_BROKEN] > 0.0 ? MIN(condmax, condbroken) : condmax;
-    Mi[MI_OK] = lsq_inverse(acc[i] + ACC_M, cmax, Mi) ? 1.0 : 0.0;
+    Mi[MI_OK] = lsq_inverse(accm[i] + ACCM_M, cmax, Mi) ? 1.0 : 0.0;
     Mi[MI_BROKEN] = acc[i][ACC_BROKEN];
-    for (int k = 0; k < 9; k++) Mi[MI_C + k] = nuc_ok ? acc[i][ACC_C + k] : 0.0;
+    for (int k = 0; k < 9; k++) Mi[MI_C + k] = nuc_ok ? accm[i][ACCM_C + k] : 0.0;
   }
   cache_ok = 1;
   cache_natoms = atom->natoms;
@@ -1873,16 +1882,14 @@ void FixFictitiousStress::reverse_range(int &k0, int &k1) const
   k0 = 0;
   k1 = NACC1;
   if (comm_stage == 5) {
-    k0 = ACC_M;
-    k1 = NACC;
+    k1 = NACCM;    // in accm
   } else if (comm_stage == 2) {
     k1 = NSYM1;
   } else if (comm_stage == 4) {
     k0 = SYM_S;
     k1 = NACC_SYM;
   } else if (comm_stage == 10) {
-    k0 = ACC_M;    // compute_nuclei: a partner's ID and the nucleus offset of its record
-    k1 = ACC_M + 4;
+    k1 = 4;    // in accm. compute_nuclei: a partner's ID and the nucleus offset of its record
   }
 }
 
@@ -1898,8 +1905,9 @@ int FixFictitiousStress::pack_reverse_comm(int n, int first, double *buf)
     return m;
   }
   reverse_range(k0, k1);
+  double **A = reverse_array();
   for (int i = first; i < first + n; i++)
-    for (int k = k0; k < k1; k++) buf[m++] = acc[i][k];
+    for (int k = k0; k < k1; k++) buf[m++] = A[i][k];
   return m;
 }
 
@@ -1920,18 +1928,19 @@ void FixFictitiousStress::unpack_reverse_comm(int n, int *list, double *buf)
   if (comm_stage == 10) {
     // the record of the partner with the smallest ID, as compute_nuclei chooses it
     for (int i = 0; i < n; i++, m += 4)
-      if (buf[m] >= 0.0) nucleus_candidate(acc[list[i]] + ACC_M, buf[m], buf + m + 1);
+      if (buf[m] >= 0.0) nucleus_candidate(accm[list[i]], buf[m], buf + m + 1);
     return;
   }
+  double **A = reverse_array();
   for (int i = 0; i < n; i++)
-    for (int k = k0; k < k1; k++) acc[list[i]][k] += buf[m++];
+    for (int k = k0; k < k1; k++) A[list[i]][k] += buf[m++];
 }
 
 double FixFictitiousStress::memory_usage()
 {
   return (double) nmax *
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
-       (fmode != FORCE_SYMMETRIC ? NMI + 1 : 0)) *
+       (fmode != FORCE_SYMMETRIC ? NMI + 1 + NACCM : 0)) *
       sizeof(double) +
       (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET) *
       sizeof(double);

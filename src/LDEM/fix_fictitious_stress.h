@@ -92,7 +92,8 @@ class FixFictitiousStress : public Fix {
   double check_ratio; // its lowest over highest eigenvalue of M^-1 K (0: not run)
   double check_dtc;   // its critical time step 2 / omega_max (0: not run)
   int nmax;
-  double **acc;       // per grain: S (9) sums of the estimator, broken bonds (1), M (9)
+  double **acc;       // per grain: S (9) sums of the estimator, broken bonds (1)
+  double **accm;      // least-squares forms, per grain: M (9) and C (9) when its M^-1 is stale
                       // and C (9) sums where needed (LDEM::lsq layout), or the symmetric form's
                       // sums (LDEM::lsq::sym layout)
   double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
@@ -148,6 +149,8 @@ class FixFictitiousStress : public Fix {
   void update_lsq_cache();
   void compute_nuclei();
   void reverse_range(int &k0, int &k1) const;
+  // the array a reverse communication of this stage carries values of
+  double **reverse_array() const { return (comm_stage == 5 || comm_stage == 10) ? accm : acc; }
   void setup_weights(int after_rupture = 0);
   void grow_facets();
   void broken_lists();

@@ -440,7 +440,7 @@ void FixGrainData::read_records(int n, char *buf, tagint id_offset)
                    "section of the data file (bond {} {})", words[3 + k], a, b);
       if (!std::isfinite(v))
         error->one(FLERR, "Bond Records section: bond {} {} has a value that is not finite", a, b);
-      r.v[PER_LINE * part + k] = v;
+      r.v[LDEM::rec_file_index(PER_LINE * part + k)] = v;    // file column -> layout
     }
   }
 }
@@ -560,7 +560,7 @@ void FixGrainData::write_data_section_pack(int mth, double **buf)
           buf[m][1] = ubuf(atom->bond_atom[i][j]).d;
           buf[m][2] = part;
           for (int k = 0; k < PER_LINE; k++)
-            buf[m][3 + k] = k < part_size(part) ? hist->get_atom_value(i, j, PER_LINE * part + k) : 0.0;
+            buf[m][3 + k] = k < part_size(part) ? hist->get_atom_value(i, j, LDEM::rec_file_index(PER_LINE * part + k)) : 0.0;
         }
       }
     return;

@@ -45,7 +45,11 @@ namespace lsq {
      T_B += R_B C_B,  C_B = sum (R(q0)^T delta_A - delta_B) (x) (A m_B),
    exact while the relative rotation is the reference one, else off by the relative
    rotation times |delta| (1e-11 h times the strain). */
-static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, ACC_M = 10, ACC_C = 19, NACC = 28;
+static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, NACC = 10;
+/* M and C, summed only when a grain's cached M^-1 is out of date, live in rows of their
+   own (the bond loop then writes 80 bytes per grain, not 224: at 1e5 grains and more the
+   rows it updates stay in the caches) */
+static constexpr int ACCM_M = 0, ACCM_C = 9, NACCM = 18;
 
 // one bond end: T += u (x) (A m)
 LDEM_HOT void tally_t(double *t, const double *u, double area, const double *m)

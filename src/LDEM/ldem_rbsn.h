@@ -45,7 +45,7 @@
 namespace LDEM {
 
 enum RecordIndex {
-  // read by the force loop every step: kept together at the front
+  // read by the spring loop every step: kept together at the front
   REC_KA = 0,
   REC_KJ = 1,
   REC_KSS = 2,
@@ -59,12 +59,16 @@ enum RecordIndex {
   REC_STATE = 21,
   REC_IA = 22,
   REC_IA15 = 23,
-  // read by the fictitious stress, the contacts and the output
+  // and by the sums of the fictitious stress (force average) in the same loop
   REC_AREA = 24,
   REC_H = 25,
-  REC_PA = 26,
-  REC_PB = 29,
-  REC_NB = 32,
+  REC_NB = 26,
+  // the bond loop's part of the record: the bond style keeps a copy of it per bond-list
+  // entry (BondRBSNAniso::hot), a stream of 232 bytes per bond instead of 376
+  REC_HOT = 29,
+  // read by the nuclei choice, the contacts, the symmetric form and the output
+  REC_PA = 29,
+  REC_PB = 32,
   REC_GAP = 35,
   REC_SLIP = 36,
   REC_KW = 38,    // share of the contact stiffness (1; a part of a split facet: its area share)
@@ -77,6 +81,20 @@ enum RecordIndex {
   REC_GOKB = 46,
   REC_SIZE = 47
 };
+
+/* The order of a record's values in the Bond Records section of a data file (column c
+   holds rec[rec_file_index(c)]): the order of the first layout, so that data files keep
+   their format whatever the layout in memory. */
+inline int rec_file_index(int c)
+{
+  // columns 26-34 of the file: PA, PB, NB (memory: NB 26-28, PA 29-31, PB 32-34)
+  if (c >= 26 && c < 32) return c + 3;
+  if (c >= 32 && c < 35) return c - 6;
+  return c;
+}
+
+// the record layout (restart files hold records in memory order)
+static constexpr int REC_LAYOUT = 2;
 
 namespace rbsn {
 

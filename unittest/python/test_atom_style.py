@@ -516,6 +516,44 @@ write_restart lat.restart
         res.output[-2000:]
 
 
+def test_a_restart_file_of_another_record_layout_is_an_error(tmp_path):
+    """The bond records travel in restart files in the memory layout of the build that
+    wrote them; a file of another layout (an older LDEM build) is refused by name, and the
+    layout's own file round trip (write_restart -> read_restart -> run) gives the same
+    forces as the run without it."""
+    import struct
+    (tmp_path / "lat.data").write_text(cube_lattice(3, 2, 2, a=0.01))
+    run = """bond_coeff * 1e10
+fix nve all nve/grain
+timestep 1e-7
+run 3 post no
+write_dump all custom f.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+    res = run_lammps(ldemtest.LATTICE_HEAD + READ_DATA.format(file="lat.data") +
+                     "\nbond_style rbsn/aniso\nbond_coeff * 1e10\nrun 0 post no\n"
+                     "displace_atoms all random 1e-6 1e-6 1e-6 7 units box\n"
+                     "velocity all set 0.01 0 0.002 units box\n"
+                     "write_restart lat.restart\n" + run.replace("f.dump", "ref.dump"), tmp_path)
+    assert res.returncode == 0, res.output[-3000:]
+    res = run_lammps("read_restart lat.restart\n" + run, tmp_path, name="in.again")
+    assert res.returncode == 0, res.output[-3000:]
+    a, b = (np.loadtxt(tmp_path / f, skiprows=9) for f in ("ref.dump", "f.dump"))
+    assert np.abs(a).max() > 0 and np.array_equal(a, b)
+    data = bytearray((tmp_path / "lat.restart").read_bytes())
+    mark = struct.pack("<i", 0x4C44454D)            # "LDEM", then the layout and its length
+    k = data.find(mark)
+    assert k > 0 and data.find(mark, k + 1) < 0
+    layout, size = struct.unpack("<2i", data[k + 4:k + 12])
+    assert layout >= 2 and size > 0
+    data[k + 4:k + 8] = struct.pack("<i", 1)
+    (tmp_path / "old.restart").write_bytes(bytes(data))
+    res = run_lammps("read_restart old.restart\n", tmp_path, name="in.old")
+    assert res.returncode != 0
+    msg = res.error_message() or ""
+    assert "another layout of the bond records (layout 1" in msg and "write_data" in msg, \
+        res.output[-2000:]
+
+
 def test_an_id_given_twice_on_two_ranks_is_an_error(tmp_path):
     """Grain 6's line in the Atoms section given grain 1's ID: the two lie on different
     ranks (a 2 x 1 x 1 grid), where no atom map sees both; LAMMPS' own check (largest ID

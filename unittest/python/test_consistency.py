@@ -1,7 +1,8 @@
 """The consistency matrix: the same run on 1, 2 and 3 ranks (3 oversubscribed on 2 cores),
 with newton bond on and off, straight through, through write_restart + read_restart
 half-way, and through write_data + read_data half-way; and on 1 and 2 ranks with the
-grains re-sorted in memory every third step (Hilbert order and LAMMPS' bins).
+grains re-sorted in memory every third step (Hilbert order and LAMMPS' bins), or once,
+at the setup of the second half (from the data file's order to Hilbert order).
 
 Five scenes on the same 150-grain Voronoi specimen, stretched and sheared by an initial
 velocity field: plain springs (elastic), springs + fix fictitious-stress in each force
@@ -59,6 +60,11 @@ CASES = [(n, newton, mode) for n in (1, 2, 3) for newton in ("on", "off")
 # reference's Hilbert sort at setup is a full permutation of the grains.
 CASES += [(n, "on", mode) for n in (1, 2) for mode in ("hilbert", "bins", "unsorted")]
 CASES += [(2, "off", "hilbert")]
+# "resort": the first half in the data file's random order (atom_modify sort 0 0), the
+# second with the Hilbert sort switched on, so that the second run's setup permutes every
+# grain and the bond list without a neighbour build inside either run: what is kept per
+# bond-list entry across runs (the bond loop's copy of the records) must follow
+CASES += [(n, "on", "resort") for n in (1, 2)]
 RESORT = "atom_modify sort 3 0.0\nneigh_modify every 1 delay 0 check no\n"
 READ = READ_DATA + " extra/bond/per/atom 16 extra/special/per/atom 32"
 FINAL = """write_dump all custom final.dump id x y z vx vy vz fx fy fz tqx tqy tqz modify sort id format float %.17g
@@ -103,7 +109,8 @@ def first_part(scene, newton, mode, data):
     r = SCENES[scene]["rate"]
     c = L / 2
     sorting = mode in ("hilbert", "bins", "unsorted")
-    extra = {"hilbert": RESORT, "bins": RESORT, "unsorted": "atom_modify sort 0 0.0\n"}
+    extra = {"hilbert": RESORT, "bins": RESORT, "unsorted": "atom_modify sort 0 0.0\n",
+             "resort": "atom_modify sort 0 0.0\n"}
     start = head(newton, mode if mode in ("hilbert", "bins") else None) + \
         READ.format(file=str(data)) + "\nbond_style rbsn/aniso\n" + setup_commands(scene) + \
         extra.get(mode, "")
@@ -116,6 +123,8 @@ compute gdt all grain/timestep
         f"run {STEPS}\n" + thermo(scene)
     if mode == "straight" or sorting:
         return start + f"run {STEPS}\n" + FINAL
+    if mode == "resort":
+        return start + f"atom_modify sort 1000 0.0\nrun {STEPS}\n" + FINAL
     if mode == "restart":
         return start + "write_restart mid.restart\n"
     return start + "write_data mid.data nocoeff\n"
