@@ -43,7 +43,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
-    hot(nullptr), maxhot(0), nhot(-1), hot_ncalls(-1), hot_src(nullptr),
+    hot(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
     fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0)
 {
   writedata = 1;
@@ -532,8 +532,10 @@ void BondRBSNAniso::compute(int eflag, int vflag)
     fs_groupbit = fict->groupbit;
   }
   // the loops that read only the bond loop's part of the records: the springs, with or
-  // without fracture, and the force average's sums
-  if (!fs_acc || fs_mode == 2 || fs_mode == 4) refresh_hot();
+  // without fracture, and the force average's sums from the grains' nuclei (eval's FICT 0,
+  // and 2 with mode 4); the other forms read the records' nucleus offsets or weights
+  hot_on = !fs_acc || fs_mode == 4;
+  if (hot_on) refresh_hot();
   const int newton = force->newton_bond;
   if (fracture_on) {
     if (evflag) newton ? eval_fict<1, 1, 1>() : eval_fict<0, 1, 1>();
@@ -613,9 +615,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
   const int fbit = fs_groupbit;
   const bool fnuc = fs_mode == 4;
   if (nbondlist == 0) return;
-  // the records' first REC_HOT values (refresh_hot) where this loop reads no more: the
-  // springs and the force average's sums from the grains' nuclei; else the records
-  const bool use_hot = FICT == 0 || (FICT == 2 && fnuc);
+  // the records' first REC_HOT values (refresh_hot) where this loop reads no more
+  // (compute() decides: hot_on); else the records
+  const bool use_hot = hot_on;
   double **hotrec = use_hot ? hot : bondstore;
   // the per-grain rows by index arithmetic (LAMMPS' per-atom arrays, the rotations and the
   // fix's accumulators are contiguous): no load of a row pointer before each scattered

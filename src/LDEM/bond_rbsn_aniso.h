@@ -129,6 +129,7 @@ class BondRBSNAniso : public Bond {
   // symmetric form and the output read them.
   double **hot;
   int maxhot, nhot;
+  int hot_on;    // this step's bond loop reads it (compute())
   bigint hot_ncalls;
   double **hot_src;
   void refresh_hot();

@@ -34,14 +34,13 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace LDEM;
 
-// per grain: the least-squares sums T (9), the number of broken bonds, and where its
-// cached M^-1 is out of date, M (9) (LDEM::lsq layout; S = R^T T)
+// per grain: the least-squares sums T (9) and the number of broken bonds (acc), and where
+// its cached M^-1 is out of date, M (9) and C (9) (accm) (LDEM::lsq layout; S = R^T T)
 using LDEM::lsq::ACC_BROKEN;
 using LDEM::lsq::ACCM_C;
 using LDEM::lsq::ACCM_M;
 using LDEM::lsq::NACCM;
 using LDEM::lsq::NACC;
-using LDEM::lsq::NACC1;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
 // (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN);
 // force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
@@ -338,7 +337,7 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
   grow();
   const int nall = atom->nlocal + atom->nghost;
   // the symmetric form's first pass (its least-squares sums follow only where needed)
-  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : NACC1;
+  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : NACC;
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < nzero; k++) acc[i][k] = 0.0;
   fused_ready = 1;
@@ -706,7 +705,7 @@ void FixFictitiousStress::compute_strain_and_stress()
   // are left here.  The same loop otherwise.
   if (!fused_ready) {
     for (int i = 0; i < nall; i++)
-      for (int k = 0; k < NACC1; k++) acc[i][k] = 0.0;
+      for (int k = 0; k < NACC; k++) acc[i][k] = 0.0;
     for (int n = 0; n < nbondlist; n++) {
       if (bondlist[n][2] <= 0) continue;
       if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
@@ -1880,7 +1879,7 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
 void FixFictitiousStress::reverse_range(int &k0, int &k1) const
 {
   k0 = 0;
-  k1 = NACC1;
+  k1 = NACC;
   if (comm_stage == 5) {
     k1 = NACCM;    // in accm
   } else if (comm_stage == 2) {

@@ -92,10 +92,10 @@ class FixFictitiousStress : public Fix {
   double check_ratio; // its lowest over highest eigenvalue of M^-1 K (0: not run)
   double check_dtc;   // its critical time step 2 / omega_max (0: not run)
   int nmax;
-  double **acc;       // per grain: S (9) sums of the estimator, broken bonds (1)
-  double **accm;      // least-squares forms, per grain: M (9) and C (9) when its M^-1 is stale
-                      // and C (9) sums where needed (LDEM::lsq layout), or the symmetric form's
-                      // sums (LDEM::lsq::sym layout)
+  double **acc;       // per grain: T (9) sums of the estimator and broken bonds (1)
+                      // (LDEM::lsq layout), or the symmetric form's sums (LDEM::lsq::sym)
+  double **accm;      // least-squares forms, per grain: M (9) and C (9) sums, made when its
+                      // M^-1 is out of date (LDEM::lsq ACCM_*)
   double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
                       // 1 if usable (1), the broken bonds it was made with (1); symmetric
                       // form: the broken bonds its weights were made with (MI_WBROKEN);

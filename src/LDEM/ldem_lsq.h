@@ -31,7 +31,8 @@ namespace lsq {
    that the sum keeps the digits of the strain whatever its order (1 or more ranks).
    M changes only when the grain's set of intact bonds does (a rupture, a split).
    Pass 1, every step: T (9) and the number of broken bonds (its key: a grain whose count
-   changed needs a new M^-1); pass 2, only for such grains: M (9) and C (9, below).
+   changed needs a new M^-1), rows of NACC; pass 2, only for such grains: M (9) and C (9,
+   below), rows of NACCM of their own.
 
    Grain nuclei.  D is (x_B + R_B p_B) - (x_A + R_A p_A) with the nucleus offsets p of
    the bond's record (body frames): two rotations per bond.  Every record of a grain
@@ -45,7 +46,7 @@ namespace lsq {
      T_B += R_B C_B,  C_B = sum (R(q0)^T delta_A - delta_B) (x) (A m_B),
    exact while the relative rotation is the reference one, else off by the relative
    rotation times |delta| (1e-11 h times the strain). */
-static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC1 = 10, NACC = 10;
+static constexpr int ACC_S = 0, ACC_BROKEN = 9, NACC = 10;
 /* M and C, summed only when a grain's cached M^-1 is out of date, live in rows of their
    own (the bond loop then writes 80 bytes per grain, not 224: at 1e5 grains and more the
    rows it updates stay in the caches) */

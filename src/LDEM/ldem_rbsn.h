@@ -84,14 +84,28 @@ enum RecordIndex {
 
 /* The order of a record's values in the Bond Records section of a data file (column c
    holds rec[rec_file_index(c)]): the order of the first layout, so that data files keep
-   their format whatever the layout in memory. */
-inline int rec_file_index(int c)
+   their format whatever the layout in memory.  Layout 1 had PA, PB, NB at columns 26, 29,
+   32; every other value is in its column. */
+constexpr int rec_file_index(int c)
 {
-  // columns 26-34 of the file: PA, PB, NB (memory: NB 26-28, PA 29-31, PB 32-34)
-  if (c >= 26 && c < 32) return c + 3;
-  if (c >= 32 && c < 35) return c - 6;
-  return c;
+  return (c >= 26 && c < 29) ? REC_PA + (c - 26)
+      : (c >= 29 && c < 32)  ? REC_PB + (c - 29)
+      : (c >= 32 && c < 35)  ? REC_NB + (c - 32)
+                             : c;
 }
+// ... a permutation of 0 .. REC_SIZE - 1
+constexpr bool rec_file_order_is_a_permutation()
+{
+  for (int i = 0; i < REC_SIZE; i++) {
+    const int m = rec_file_index(i);
+    if (m < 0 || m >= REC_SIZE) return false;
+    for (int j = 0; j < i; j++)
+      if (rec_file_index(j) == m) return false;
+  }
+  return true;
+}
+static_assert(rec_file_order_is_a_permutation(), "the Bond Records column order must be a "
+              "permutation of the record");
 
 // the record layout (restart files hold records in memory order)
 static constexpr int REC_LAYOUT = 2;
