@@ -293,6 +293,62 @@ TEST(RBSNKernel, FacetOutputIsTheFixsFacetPointAndNormal)
   }
 }
 
+// The one-pass kernel of force average (rbsn_bond_traction): the spring force is
+// rbsn_bond's, bit for bit; the fictitious force on A is (A/2) S n with A's facet normal;
+// the torques are those of the total force at the facet point (the midpoint of the two
+// facet points) plus the spring moments, so that the pair conserves linear and angular
+// momentum: TA + TB + (xA - xB) x (F + Ff) = 0 (a lever from the wrong point or a force left
+// out of the torques fails that at 1e-3 of the scale); with no stress it is rbsn_bond.
+TEST(RBSNKernel, OnePassSpringsAndFacetForce)
+{
+  Pair P(0.3, 1.0);
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; trial++) {
+    const Pose ps = random_pose(P, gen, 1e-3, 1e-5);
+    const double *xA = ps.xA.data(), *xB = ps.xB.data();
+    double f0[3], ta0[3], tb0[3], facet[6];
+    rbsn_bond(P.rec, P.E, P.alpha, xA, xB, ps.rA, ps.rB, ps.qA, ps.qB, f0, ta0, tb0, nullptr,
+              facet);
+    double S[6];
+    for (double &v : S) v = 1e9 * U(gen);    // facet forces above the springs
+    double F[3], Ff[3], TA[3], TB[3];
+    rbsn_bond_traction(P.rec, P.E, P.alpha, xA, xB, ps.rA, ps.rB, ps.qA, ps.qB, S, F, Ff, TA,
+                       TB);
+    const double *nl = facet + 3, ha = 0.5 * P.area();
+    const double want[3] = {ha * (S[0] * nl[0] + S[3] * nl[1] + S[4] * nl[2]),
+                            ha * (S[3] * nl[0] + S[1] * nl[1] + S[5] * nl[2]),
+                            ha * (S[4] * nl[0] + S[5] * nl[1] + S[2] * nl[2])};
+    Eigen::Vector3d Ft, la, lb, pm(facet[0], facet[1], facet[2]);
+    for (int k = 0; k < 3; k++) {
+      EXPECT_EQ(F[k], f0[k]);
+      EXPECT_NEAR(Ff[k], want[k], 1e-12 * ha * 1e9);
+      Ft[k] = F[k] + Ff[k];
+    }
+    EXPECT_GT(Eigen::Vector3d(Ff[0], Ff[1], Ff[2]).norm(), Eigen::Vector3d(f0).norm());
+    la = pm - ps.xA;
+    lb = pm - ps.xB;
+    const Eigen::Vector3d dA = la.cross(Ft) - la.cross(Eigen::Vector3d(f0)),
+                          dB = -lb.cross(Ft) + lb.cross(Eigen::Vector3d(f0));
+    const double scale = Ft.norm() * P.h;
+    const Eigen::Vector3d L = Eigen::Vector3d(TA) + Eigen::Vector3d(TB) + (ps.xA - ps.xB).cross(Ft);
+    EXPECT_LT(L.norm(), 1e-12 * scale);
+    for (int k = 0; k < 3; k++) {
+      EXPECT_NEAR(TA[k], ta0[k] + dA[k], 1e-12 * scale);
+      EXPECT_NEAR(TB[k], tb0[k] + dB[k], 1e-12 * scale);
+    }
+    // no stress (a bond outside the fix's group): rbsn_bond exactly, Ff zero
+    rbsn_bond_traction(P.rec, P.E, P.alpha, xA, xB, ps.rA, ps.rB, ps.qA, ps.qB, nullptr, F, Ff,
+                       TA, TB);
+    for (int k = 0; k < 3; k++) {
+      EXPECT_EQ(F[k], f0[k]);
+      EXPECT_EQ(Ff[k], 0.0);
+      EXPECT_EQ(TA[k], ta0[k]);
+      EXPECT_EQ(TB[k], tb0[k]);
+    }
+  }
+}
+
 // The least-squares sums of fix fictitious-stress are made in the lab frame (T = R S, with
 // A's facet normal from the spring kernel or made by the sum itself) and turned into the
 // body-frame sums S = R^T T and the lab gradient R S M^-1 R^T per grain: both equal the
@@ -497,6 +553,19 @@ TEST(RBSNKernel, GrainNucleiSumsAreTheRecordSums)
       rbsn::matvec(rA, rec + REC_N, nla);
       double TA2[9] = {0}, TB2[9] = {0};
       lsq::tally_bond_nuclei(rec, XA, XB, rB, nla, TA2, TB2);
+      // the same sums from the record's tally row (the one-line copy the pass that makes
+      // only the sums reads): bit for bit, each end alone too
+      double trow[lsq::NTAL], TA3[9] = {0}, TB3[9] = {0}, TA4[9] = {0}, TB4[9] = {0};
+      lsq::tally_row(rec, trow);
+      lsq::tally_row_nuclei(trow, XA, XB, rA, rB, TA3, TB3);
+      lsq::tally_row_nuclei(trow, XA, XB, rA, rB, TA4, nullptr);
+      lsq::tally_row_nuclei(trow, XA, XB, rA, rB, nullptr, TB4);
+      for (int k = 0; k < 9; k++) {
+        EXPECT_EQ(TA3[k], TA2[k]);
+        EXPECT_EQ(TB3[k], TB2[k]);
+        EXPECT_EQ(TA4[k], TA2[k]);
+        EXPECT_EQ(TB4[k], TB2[k]);
+      }
       double scale = 0.0, off = 0.0, err = 0.0;
       for (int p = 0; p < 3; p++)
         for (int q = 0; q < 3; q++) {

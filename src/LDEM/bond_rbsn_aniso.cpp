@@ -44,7 +44,9 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
     hot(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
-    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0)
+    tal(nullptr), maxtal(0), tal_ok(0),
+    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0),
+    springs_pending(0)
 {
   writedata = 1;
   comm_forward = REC_SIZE + 1;    // used once, when the reference records are stored
@@ -71,6 +73,7 @@ BondRBSNAniso::~BondRBSNAniso()
   delete[] id_fix_store_local;
   memory->destroy(rotmat);
   memory->destroy(hot);
+  memory->destroy(tal);
   memory->destroy(commbuf);
   memory->destroy(bstate);
   if (allocated) {
@@ -247,6 +250,7 @@ void BondRBSNAniso::init_style()
   // set again by fix fictitious-stress in its init(), which comes after this
   defer_groupbit = 0;
   fict = nullptr;
+  springs_pending = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -510,6 +514,11 @@ void BondRBSNAniso::ensure_records()
 
 void BondRBSNAniso::compute(int eflag, int vflag)
 {
+  if (springs_pending)
+    error->all(FLERR, "Bond style rbsn/aniso: the spring forces of the last force evaluation "
+               "were left to fix fictitious-stress, which did not apply them; a command that "
+               "evaluates the bond forces without that fix's pre_reverse step (for example "
+               "run_style respa) cannot be used with it");
   ensure_records();
   ev_init(eflag, vflag);
   // fix fictitious-stress (dynamics only; the fix does not act in minimization): the
@@ -526,10 +535,23 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   }
   // fix fictitious-stress: its sums in this loop
   fs_acc = fs_facet = nullptr;
+  int merged = 0;
   if (fs_on) {
-    fs_acc = fict->begin_tally(&fs_facet, &fs_mode);
+    // without fracture the force average's facet forces join the springs in one pass
+    // after the fix's stresses (springs_and_traction); with fracture the fix decides
+    // ruptures on the total force in its own pass (check_deferred)
+    fs_acc = fict->begin_tally(&fs_facet, &fs_mode, !fracture_on, &merged);
     fs_stride = fict->acc_stride();
     fs_groupbit = fict->groupbit;
+  }
+  if (merged) {
+    hot_on = 1;    // the pass with the springs reads the copy, the sums the tally rows
+    refresh_hot(fs_mode == 4);
+    const int newton = force->newton_bond;
+    if (fs_mode == 4) newton ? tally_only<1, 1>() : tally_only<0, 1>();
+    else newton ? tally_only<1, 0>() : tally_only<0, 0>();
+    springs_pending = 1;
+    return;
   }
   // the loops that read only the bond loop's part of the records: the springs, with or
   // without fracture, and the force average's sums from the grains' nuclei (eval's FICT 0,
@@ -560,13 +582,32 @@ template <int NEWTON, int EVFLAG, int FRAC> void BondRBSNAniso::eval_fict()
    anew from the grains) or when bondstore moved or the bond list changed
 ------------------------------------------------------------------------- */
 
-void BondRBSNAniso::refresh_hot()
+void BondRBSNAniso::refresh_hot(int with_tally)
 {
   double **bondstore = fix_bond_history->bondstore;
   const int nbondlist = neighbor->nbondlist;
+  int **bondlist = neighbor->bondlist;
   // (init_style sets nhot = -1 before every run: LAMMPS resets neighbor->ncalls to 0
   // after the neighbour build of each setup, so the count alone would miss that build)
-  if (nhot == nbondlist && hot_ncalls == neighbor->ncalls && hot_src == bondstore) return;
+  if (nhot != nbondlist || hot_ncalls != neighbor->ncalls || hot_src != bondstore) {
+    tal_ok = 0;
+    copy_hot();
+  }
+  if (!with_tally || tal_ok) return;
+  if (nbondlist > maxtal) {
+    maxtal = nbondlist + nbondlist / 8 + 16;
+    memory->destroy(tal);
+    memory->create(tal, maxtal, lsq::NTAL, "bond:tal");
+  }
+  for (int n = 0; n < nbondlist; n++)
+    if (bondlist[n][2] > 0) lsq::tally_row(bondstore[n], tal[n]);
+  tal_ok = 1;
+}
+
+void BondRBSNAniso::copy_hot()
+{
+  double **bondstore = fix_bond_history->bondstore;
+  const int nbondlist = neighbor->nbondlist;
   if (nbondlist > maxhot) {
     maxhot = nbondlist + nbondlist / 8 + 16;
     memory->destroy(hot);
@@ -777,6 +818,156 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       }
     }
   }
+}
+
+/* ----------------------------------------------------------------------
+   force average of fix fictitious-stress without fracture, first pass: the
+   least-squares sums of the fix's strain estimate from every intact bond of
+   its group, nothing else (the springs follow in eval_traction, when the fix
+   has the stresses).  NUC: D from the grains' lab-frame nuclei (rotations()
+   rows from column 9), else from the records' own nucleus offsets.
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int NUC> void BondRBSNAniso::tally_only()
+{
+  const int nbondlist = neighbor->nbondlist;
+  if (nbondlist == 0) return;
+  int **bondlist = neighbor->bondlist;
+  tagint *tag = atom->tag;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int fbit = fs_groupbit;
+  double **rec_of = NUC ? tal : fix_bond_history->bondstore;
+  const rbsn::Rows<double> X{atom->x[0], 3}, RM{rotmat[0], NROT}, AC{fs_acc[0], fs_stride};
+  constexpr int PREFETCH = 8, PREFETCH_REC = 24;
+  for (int n = 0; n < nbondlist; n++) {
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        __builtin_prefetch(RM(j));
+        __builtin_prefetch(RM(j) + 8);
+        if (!NUC) __builtin_prefetch(X(j));
+        __builtin_prefetch(AC(j), 1);
+      }
+    }
+    if (n + PREFETCH_REC < nbondlist) {
+      // the values read: one line of the tally rows, or a whole record
+      const char *r = (const char *) rec_of[n + PREFETCH_REC];
+      if (NUC) __builtin_prefetch(r);
+      else
+        for (int l = 0; l < 8 * REC_SIZE; l += 64) __builtin_prefetch(r + l);
+    }
+    if (bondlist[n][2] <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (!(mask[a] & mask[b] & fbit)) continue;
+    record::order_ends(tag, a, b);
+    const double *rec = rec_of[n];
+    double *ta = (NEWTON || a < nlocal) ? AC(a) : nullptr;
+    double *tb = (NEWTON || b < nlocal) ? AC(b) : nullptr;
+    if (NUC)
+      lsq::tally_row_nuclei(rec, RM(a) + 9, RM(b) + 9, RM(a), RM(b), ta, tb);
+    else
+      lsq::tally_bond(rec, X(a), X(b), RM(a), RM(b), nullptr, ta, tb);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the pass after tally_only: springs of every bond and, on the bonds of the
+   fix's group, the fictitious facet force (A/2)(sigma_A + sigma_B) n at the
+   same point; f and torque updated once per bond end.  The spring energy
+   and virial are this style's (ev_tally_xyz, with the flags of this step's
+   compute()), the fictitious virial the fix's.
+------------------------------------------------------------------------- */
+
+void BondRBSNAniso::springs_and_traction(double **sf, int fbit, double *fvirial, int vflag)
+{
+  if (!springs_pending) return;
+  springs_pending = 0;
+  const int newton = force->newton_bond;
+  if (evflag) {
+    if (vflag) newton ? eval_traction<1, 1, 1>(sf, fbit, fvirial) : eval_traction<0, 1, 1>(sf, fbit, fvirial);
+    else newton ? eval_traction<1, 1, 0>(sf, fbit, fvirial) : eval_traction<0, 1, 0>(sf, fbit, fvirial);
+  } else {
+    if (vflag) newton ? eval_traction<1, 0, 1>(sf, fbit, fvirial) : eval_traction<0, 0, 1>(sf, fbit, fvirial);
+    else newton ? eval_traction<1, 0, 0>(sf, fbit, fvirial) : eval_traction<0, 0, 0>(sf, fbit, fvirial);
+  }
+}
+
+template <int NEWTON, int EVFLAG, int VFLAG>
+void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
+{
+  const int nbondlist = neighbor->nbondlist;
+  if (nbondlist == 0) return;
+  int **bondlist = neighbor->bondlist;
+  tagint *tag = atom->tag;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const rbsn::Rows<double> X{atom->x[0], 3}, FF{atom->f[0], 3}, TQ{atom->torque[0], 3},
+      RM{rotmat[0], NROT};
+  const rbsn::Rows<const double> QU{atom->quat[0], 4}, SF{sf[0], 6};
+  constexpr int PREFETCH = 6, PREFETCH_REC = 24;
+  double F[3], Ff[3], TA[3], TB[3], v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int n = 0; n < nbondlist; n++) {
+    // as in eval(): the grains' rows a few bonds ahead, the records further
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        __builtin_prefetch(X(j));
+        __builtin_prefetch(RM(j));
+        __builtin_prefetch(RM(j) + 8);
+        __builtin_prefetch(QU(j));
+        __builtin_prefetch(SF(j));
+        __builtin_prefetch(FF(j), 1);
+        __builtin_prefetch(TQ(j), 1);
+      }
+    }
+    if (n + PREFETCH_REC < nbondlist) {
+      const char *r = (const char *) hot[n + PREFETCH_REC];
+      for (int l = 0; l < 8 * REC_HOT; l += 64) __builtin_prefetch(r + l);
+      __builtin_prefetch(r + 8 * REC_HOT - 1);
+    }
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    double S[6];
+    const double *Sab = nullptr;
+    if (mask[a] & mask[b] & fbit) {
+      const double *Sa = SF(a), *Sb = SF(b);
+      for (int k = 0; k < 6; k++) S[k] = Sa[k] + Sb[k];
+      Sab = S;
+    }
+    const double ebond = rbsn_bond_traction(hot[n], E[type], alpha[type], X(a), X(b), RM(a),
+                                            RM(b), QU(a), QU(b), Sab, F, Ff, TA, TB);
+    if (NEWTON || a < nlocal) {
+      double *fa = FF(a), *ta = TQ(a);
+      for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) ta[k] += TA[k];
+    }
+    if (NEWTON || b < nlocal) {
+      double *fb = FF(b), *tb = TQ(b);
+      for (int k = 0; k < 3; k++) fb[k] -= F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) tb[k] += TB[k];
+    }
+    if (EVFLAG || VFLAG) {
+      const double *xa = X(a), *xb = X(b);
+      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
+      if (EVFLAG) ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], d[0], d[1], d[2]);
+      if (VFLAG) {
+        const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
+        v[0] += fr * d[0] * Ff[0];
+        v[1] += fr * d[1] * Ff[1];
+        v[2] += fr * d[2] * Ff[2];
+        v[3] += fr * d[0] * Ff[1];
+        v[4] += fr * d[0] * Ff[2];
+        v[5] += fr * d[1] * Ff[2];
+      }
+    }
+  }
+  if (VFLAG)
+    for (int k = 0; k < 6; k++) fvirial[k] += v[k];
 }
 
 /* ----------------------------------------------------------------------
@@ -1084,6 +1275,9 @@ void *BondRBSNAniso::extract(const char *str, int &dim)
 double BondRBSNAniso::memory_usage()
 {
   double bytes = Bond::memory_usage();
-  bytes += (double) nmax_rot * 9 * sizeof(double);
+  bytes += (double) nmax_rot * NROT * sizeof(double);
+  bytes += (double) maxhot * REC_HOT * sizeof(double);
+  bytes += (double) maxtal * lsq::NTAL * sizeof(double);
+  bytes += (double) nbstate_max * NBS * sizeof(double);
   return bytes;
 }

@@ -95,6 +95,12 @@ class BondRBSNAniso : public Bond {
   // (least-squares sums and facet data, or the symmetric form's first pass), so that the
   // fix need not loop over the bonds again for them.  nullptr: no such fix (reset in init_style)
   class FixFictitiousStress *fict;
+  // force average of fix fictitious-stress without fracture: compute() makes only that
+  // fix's sums (tally_only) and leaves the springs to this pass, which the fix calls once
+  // it has the grains' stresses (sf: 6 per grain, Voigt, lab frame): the spring force and
+  // the fictitious facet force of every intact bond at once, one update of f and torque per
+  // grain and bond.  fbit: the fix's group; fvirial: its global virial (vflag: add to it)
+  void springs_and_traction(double **sf, int fbit, double *fvirial, int vflag);
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
   // per atom, for the time-step estimate; arrays of length nall x 3.
@@ -132,7 +138,13 @@ class BondRBSNAniso : public Bond {
   int hot_on;    // this step's bond loop reads it (compute())
   bigint hot_ncalls;
   double **hot_src;
-  void refresh_hot();
+  // and, for the pass that makes only fix fictitious-stress's sums from the grains'
+  // nuclei (tally_only), the 8 values of every record it reads (LDEM::lsq::tally_row):
+  // made with the copy above where that pass runs, else not at all
+  double **tal;
+  int maxtal, tal_ok;
+  void refresh_hot(int with_tally = 0);
+  void copy_hot();
 
   class FixStoreLocal *fix_store_local;
   char *id_fix_store_local;
@@ -161,6 +173,12 @@ class BondRBSNAniso : public Bond {
   // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data, 3 the first pass
   // of its symmetric form
   template <int NEWTON, int EVFLAG, int FRAC, int FICT> void eval();
+  // the fix's sums alone (NUC: from the grains' nuclei, else the records' offsets), and
+  // the pass with the springs that follows
+  template <int NEWTON, int NUC> void tally_only();
+  template <int NEWTON, int EVFLAG, int VFLAG>
+  void eval_traction(double **sf, int fbit, double *fvirial);
+  int springs_pending;    // compute() left this evaluation's springs to springs_and_traction
 };
 
 }    // namespace LAMMPS_NS

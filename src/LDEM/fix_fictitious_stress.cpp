@@ -86,7 +86,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
     sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
-    maxfacets(0), fused_ready(0), fused_facets(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
+    maxfacets(0), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
     nuc_natoms(-1), nuc_ncalls(-1), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
@@ -261,7 +261,11 @@ void FixFictitiousStress::init()
   // the bond loop makes the estimator's sums (the least-squares ones, and for force
   // average the facet data; the symmetric form's first pass) in its own pass over the bonds
   bond->fict = this;
-  fused_ready = fused_facets = 0;
+  fused_ready = fused_facets = fused_springs = 0;
+  // r-RESPA calls pre_reverse at every level: the fix would add its forces more than once
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix fictitious-stress cannot be used with run_style respa; use "
+               "run_style verlet");
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on &&
       E_R > ti_min_eigenvalue(C))
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds and "
@@ -332,7 +336,7 @@ void FixFictitiousStress::grow()
    then skips its own loop over the bonds.
 ------------------------------------------------------------------------- */
 
-double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
+double **FixFictitiousStress::begin_tally(double ***facet, int *mode, int merge_ok, int *merged)
 {
   grow();
   const int nall = atom->nlocal + atom->nghost;
@@ -344,6 +348,11 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode)
   *facet = nullptr;
   *mode = fmode == FORCE_SYMMETRIC ? 3 : (fmode == FORCE_AVERAGE ? 2 : 1);
   if (nuc_step) *mode = 4;
+  *merged = fused_springs = merge_ok && fmode == FORCE_AVERAGE;
+  if (fused_springs) {
+    fused_facets = 0;
+    return acc;
+  }
   if (fmode == FORCE_AVERAGE || fmode == FORCE_SYMMETRIC) {
     grow_facets();
     fused_facets = 1;
@@ -612,6 +621,13 @@ void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
     return;
   }
   compute_strain_and_stress();
+  if (fused_springs) {
+    // force average without fracture: the bond style's springs and this fix's facet
+    // forces in one pass over the bonds
+    fused_springs = 0;
+    bond->springs_and_traction(sf, groupbit, virial, vflag_global);
+    return;
+  }
   if (bond->fracture_on) dispatch<1>(newton, vflag_global);
   else dispatch<0>(newton, vflag_global);
 }

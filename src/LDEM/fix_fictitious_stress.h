@@ -64,8 +64,12 @@ class FixFictitiousStress : public Fix {
   // the bonds of this fix's group; *facet: per-bond facet data for force average (the
   // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
   // *mode: 1 least-squares sums, 2 with the facet data, 3 the symmetric form's first pass
-  // (LDEM::lsq::sym layout)
-  double **begin_tally(double ***facet, int *mode);
+  // (LDEM::lsq::sym layout).  merge_ok: the style can leave its springs to a pass after
+  // this fix's stresses (no fracture); *merged = 1 where this fix takes that (force
+  // average): then the loop makes only the sums (no facet data, *facet nullptr), and
+  // pre_reverse() has the style apply springs and facet forces together
+  // (BondRBSNAniso::springs_and_traction)
+  double **begin_tally(double ***facet, int *mode, int merge_ok, int *merged);
   // for bond_style rbsn/aniso, before its rotations: the grains' nucleus offsets (body
   // frame, rows from column *col) where it should make their lab-frame nuclei, or nullptr;
   // begin_tally's mode is then 4
@@ -134,6 +138,7 @@ class FixFictitiousStress : public Fix {
   int maxfacets;
   int fused_ready;    // the bond loop made this step's sums (begin_tally)
   int fused_facets;   // ... and the facet data
+  int fused_springs;  // ... and left its springs to this step's pre_reverse
   int nuc_valid;      // force average: the grains' nucleus offsets (minv, MI_P) are made
   int nuc_ok;         // ... and every record's lie within NUC_TOL h of them
   int nuc_step;       // this step's sums are made from the grains' nuclei

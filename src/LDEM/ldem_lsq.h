@@ -96,20 +96,51 @@ LDEM_HOT void nucleus_jumps(const double *rec, const double *xa, const double *x
    T of each end that this rank keeps (t_a, t_b: the end is owned here or newton bond is
    on; else nullptr).  B's reference vector is -h n_B and its u is -(R_B^T D - h n_B): the
    two signs cancel. */
+LDEM_HOT void tally_ends_of(double h, double area, const double *n, const double *nb,
+                            const double *D, const double *Rb, const double *nla, double *t_a,
+                            double *t_b)
+{
+  double m[3], u[3];
+  if (t_a) {
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
+    tally_t(t_a, u, area, n);
+  }
+  if (t_b) {
+    rbsn::matvec(Rb, nb, m);
+    for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
+    tally_t(t_b, u, area, nb);
+  }
+}
 LDEM_HOT void tally_ends(const double *rec, const double *D, const double *Rb,
                          const double *nla, double *t_a, double *t_b)
 {
-  double m[3], u[3];
   const double h = rec[REC_H], area = rec[REC_KA] * h;    // w h = A (the record's share)
-  if (t_a) {
-    for (int k = 0; k < 3; k++) u[k] = D[k] - h * nla[k];
-    tally_t(t_a, u, area, rec + REC_N);
+  tally_ends_of(h, area, rec + REC_N, rec + REC_NB, D, Rb, nla, t_a, t_b);
+}
+
+/* The values of a record that the sums from the grains' nuclei read (h, the record's
+   area share w h, A's and B's normals in their body frames), as a row of its own: 64
+   bytes per bond, one cache line, where the pass that makes only the sums would read
+   three lines of the bond loop's copy of the record (BondRBSNAniso::tally_only). */
+static constexpr int TAL_H = 0, TAL_AREA = 1, TAL_N = 2, TAL_NB = 5, NTAL = 8;
+inline void tally_row(const double *rec, double *t)
+{
+  t[TAL_H] = rec[REC_H];
+  t[TAL_AREA] = rec[REC_KA] * rec[REC_H];
+  for (int k = 0; k < 3; k++) {
+    t[TAL_N + k] = rec[REC_N + k];
+    t[TAL_NB + k] = rec[REC_NB + k];
   }
-  if (t_b) {
-    rbsn::matvec(Rb, rec + REC_NB, m);
-    for (int k = 0; k < 3; k++) u[k] = D[k] - h * m[k];
-    tally_t(t_b, u, area, rec + REC_NB);
-  }
+}
+// tally_bond_nuclei from such a row (the same arithmetic: bit-identical sums); A's lab
+// normal R_A n made here
+LDEM_HOT void tally_row_nuclei(const double *t, const double *XA, const double *XB,
+                               const double *Ra, const double *Rb, double *t_a, double *t_b)
+{
+  const double D[3] = {XB[0] - XA[0], XB[1] - XA[1], XB[2] - XA[2]};
+  double nla[3];
+  if (t_a) rbsn::matvec(Ra, t + TAL_N, nla);
+  tally_ends_of(t[TAL_H], t[TAL_AREA], t + TAL_N, t + TAL_NB, D, Rb, nla, t_a, t_b);
 }
 
 /* both ends of an intact bond (a: the smaller ID), D from the record's nucleus offsets;

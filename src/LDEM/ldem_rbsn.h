@@ -330,21 +330,22 @@ struct BondState {
   double Tl[3];            // spring shear force on A, lab frame: Fs s + Ft t
 };
 
-/* Forces and torques of one RBSN bond.
-   xA, xB: centres; RA, RB: rotation matrices (body -> lab, row-major);
-   qA, qB: the quaternions; E: E_R; alpha: shear/torsion ratio.
-   Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy.
-   facet (optional): the force point (the midpoint of the two facet points) and
-   the lab-frame normal, 6 values, for fix fictitious-stress. */
-LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
-                        const double *xB, const double *RA, const double *RB, const double *qA,
-                        const double *qB, double *F, double *TA, double *TB,
-                        BondState *state = nullptr, double *facet = nullptr)
+/* Forces and torques of one RBSN bond (rbsn_bond below), and with TRACTION a second
+   force at the same point, the facet force of fix fictitious-stress's force average:
+   Ff = (A/2) (sigma_A + sigma_B) n on A (-Ff on B), from Sab = sigma_A + sigma_B (lab
+   frame, Voigt order xx yy zz xy xz yz; nullptr: none).  The spring force stays in F, the
+   torques TA, TB are those of both: one update of the grains for the two. */
+template <bool TRACTION>
+LDEM_HOT double rbsn_bond_impl(const double *rec, double E, double alpha, const double *xA,
+                               const double *xB, const double *RA, const double *RB,
+                               const double *qA, const double *qB, double *F, double *TA,
+                               double *TB, BondState *state, double *facet, const double *Sab,
+                               double *Ff)
 {
   using namespace rbsn;
   FacetKinematics fk;
   facet_kinematics(rec, xA, xB, RA, RB, fk);
-  if (facet)
+  if (!TRACTION && facet)
     for (int k = 0; k < 3; k++) {
       facet[k] = fk.pm[k];
       facet[3 + k] = fk.nl[k];
@@ -377,7 +378,18 @@ LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const doubl
   // so that the pair conserves angular momentum exactly
   double M[3];
   for (int k = 0; k < 3; k++) M[k] = Mn * nl[k] + Ms * sl[k] + Mt * tl[k];
-  facet_torques(fk, F, M, TA, TB);
+  if (TRACTION) {
+    if (Sab) {
+      const double *S = Sab, ha = 0.5 * rec[REC_AREA];
+      Ff[0] = ha * (S[0] * nl[0] + S[3] * nl[1] + S[4] * nl[2]);
+      Ff[1] = ha * (S[3] * nl[0] + S[1] * nl[1] + S[5] * nl[2]);
+      Ff[2] = ha * (S[4] * nl[0] + S[5] * nl[1] + S[2] * nl[2]);
+    } else
+      Ff[0] = Ff[1] = Ff[2] = 0.0;
+    const double Ft[3] = {F[0] + Ff[0], F[1] + Ff[1], F[2] + Ff[2]};
+    facet_torques(fk, Ft, M, TA, TB);
+  } else
+    facet_torques(fk, F, M, TA, TB);
 
   if (state) {
     const double ds = dot(fk.d, sl), dt = dot(fk.d, tl), Fs = ks * ds, Ft = ks * dt;
@@ -386,6 +398,33 @@ LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const doubl
   }
   // energy: the in-plane part of the jump is d - dn n
   return 0.5 * (Fn * dn + ks * (dot(fk.d, fk.d) - dn * dn) + Mn * thn + Ms * ths + Mt * tht);
+}
+
+/* Forces and torques of one RBSN bond.
+   xA, xB: centres; RA, RB: rotation matrices (body -> lab, row-major);
+   qA, qB: the quaternions; E: E_R; alpha: shear/torsion ratio.
+   Outputs: F = force on A (B gets -F), TA, TB torques, returns the energy.
+   facet (optional): the force point (the midpoint of the two facet points) and
+   the lab-frame normal, 6 values, for fix fictitious-stress. */
+LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const double *xA,
+                          const double *xB, const double *RA, const double *RB,
+                          const double *qA, const double *qB, double *F, double *TA,
+                          double *TB, BondState *state = nullptr, double *facet = nullptr)
+{
+  return rbsn_bond_impl<false>(rec, E, alpha, xA, xB, RA, RB, qA, qB, F, TA, TB, state, facet,
+                               nullptr, nullptr);
+}
+
+/* The spring forces of an intact bond and the fictitious facet force Ff (above) on A, at
+   the same point; F: the spring force on A (the total is F + Ff), TA, TB: the torques of
+   the total; returns the spring energy. */
+LDEM_HOT double rbsn_bond_traction(const double *rec, double E, double alpha, const double *xA,
+                                   const double *xB, const double *RA, const double *RB,
+                                   const double *qA, const double *qB, const double *Sab,
+                                   double *F, double *Ff, double *TA, double *TB)
+{
+  return rbsn_bond_impl<true>(rec, E, alpha, xA, xB, RA, RB, qA, qB, F, TA, TB, nullptr,
+                              nullptr, Sab, Ff);
 }
 
 }    // namespace LDEM

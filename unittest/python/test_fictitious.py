@@ -366,3 +366,59 @@ def test_two_fixes_on_the_same_grains_is_an_error(box, tmp_path):
     two = line.replace(" all ", " lo ", 1) + line.replace("fix ", "fix 2nd", 1).replace(" all ", " hi ", 1)
     res = run_lammps(base + split + two + "run 0\n", tmp_path, timeout=60)
     assert res.returncode == 0, res.output[-1500:]
+
+
+def test_one_pass_of_springs_and_facet_forces_equals_two(box, tmp_path):
+    """Force average without breakable bonds applies the springs and the fictitious facet
+    forces in one pass after the fix's stresses (BondRBSNAniso::springs_and_traction); with
+    breakable bonds the springs come first, in the bond loop, and the fix adds its forces
+    in a pass of its own (it decides ruptures on the total force).  Strengths too high to
+    reach make the two paths the same physics: after 30 steps of random velocities and spins
+    the forces, torques, energies (kinetic, bond, fictitious) and pressure (the bond style's
+    virial and the fix's) agree to the round-off of the summation order (1e-9, as 1 and 2
+    ranks), on 1 rank with newton bond on and on 2 ranks with newton bond off.  A spring or
+    facet force lost, doubled, or applied at the wrong point, or a virial or energy tallied
+    twice or not at all, fails by orders of magnitude."""
+    import test_rbsn
+    fixcmd = fix_line(PL, (0.5, 0.0, 0.8660254037844386))
+    never = "sigma_t 1e30 c 1e30 phi 30 kc 1e9 phi_r 20"
+    out = {}
+    for tag, coeff, nprocs, newton in (("two", never, 1, "on"), ("one", "", 1, "on"),
+                                       ("one2", "", 2, "off")):
+        dyn = test_rbsn.DYN.replace("bond_coeff * 50e9", f"bond_coeff * 50e9 {coeff}")
+        dyn = dyn.replace("fix 1 all nve/grain", fixcmd + "fix 1 all nve/grain")
+        dyn = dyn.replace("thermo_style custom step ke c_er ebond v_etot c_dt",
+                          "thermo_style custom step ke c_er ebond v_etot c_dt f_fs press")
+        script = f"newton on {newton}\n" + HEAD + READ_DATA.format(file=str(box)) + dyn.format(
+            seed=77, seed2=78, seed3=79, factor=0.5, every=30, T=7.5e18, L=2e-7) + f"""
+run 30
+write_dump all custom {tag}.dump id fx fy fz tqx tqy tqz modify sort id format float %.17g
+"""
+        res = run_lammps(script, tmp_path, nprocs=nprocs, timeout=300)
+        assert res.returncode == 0, res.output[-3000:]
+        rows = ldemtest.thermo_rows(res.stdout)
+        out[tag] = (np.loadtxt(tmp_path / f"{tag}.dump", skiprows=9), rows[max(rows)])
+    ref, th_ref = out["two"]
+    fscale, tscale = np.abs(ref[:, 1:4]).max(), np.abs(ref[:, 4:7]).max()
+    for tag in ("one", "one2"):
+        got, th = out[tag]
+        df = np.abs(got[:, 1:4] - ref[:, 1:4]).max() / fscale
+        dt = np.abs(got[:, 4:7] - ref[:, 4:7]).max() / tscale
+        # thermo after the step: ke c_er ebond v_etot c_dt f_fs press
+        rel = [abs(th[k] - th_ref[k]) / abs(th_ref[k]) for k in (0, 2, 5, 6)]
+        print(f"{tag}: forces {df:.2e}, torques {dt:.2e}, ke ebond f_fs press {rel}")
+        assert df < 1e-9 and dt < 1e-9, (tag, df, dt)
+        assert max(rel) < 1e-9, (tag, rel)
+    # the check has teeth: the fictitious energy is a few per cent of the spring energy
+    # (3 % in this velocity field, which is mostly spins), 1e10 times the tolerance
+    assert abs(th_ref[5]) > 0.01 * abs(th_ref[2]), th_ref
+
+
+def test_respa_is_an_error(box, tmp_path):
+    """r-RESPA calls pre_reverse at every level: the fix refuses it (else its forces, and
+    with force average the springs, would be applied more than once per step)."""
+    script = HEAD + READ_DATA.format(file=str(box)) + "\nbond_style rbsn/aniso\nbond_coeff * 50e9\n" + \
+        fix_line(PL, (0, 0, 1)) + "fix 1 all nve/grain\nrun_style respa 2 2 bond 1 pair 2\nrun 0\n"
+    res = run_lammps(script, tmp_path, timeout=60)
+    assert res.returncode != 0
+    assert "cannot be used with run_style respa" in (res.error_message() or ""), res.output[-1500:]
