@@ -40,7 +40,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     Bond(_lmp), E(nullptr), alpha(nullptr), breakable(nullptr), strength(nullptr),
     contact(nullptr), fracture_on(0), nbreak_local(0), erelease_local(0.0), defer_groupbit(0),
     bstate(nullptr),
-    fict(nullptr), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
+    fict(nullptr), nfict(0), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
     hot(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
@@ -250,6 +250,7 @@ void BondRBSNAniso::init_style()
   // set again by fix fictitious-stress in its init(), which comes after this
   defer_groupbit = 0;
   fict = nullptr;
+  nfict = 0;
   springs_pending = 0;
 }
 
@@ -528,19 +529,14 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   double **pnuc = fs_on ? fict->nucleus_offsets(&ncol) : nullptr;
   update_rotations(pnuc, ncol);
 
-  if (fracture_on && defer_groupbit && neighbor->nbondlist > nbstate_max) {
-    nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
-    memory->destroy(bstate);
-    memory->create(bstate, nbstate_max, NBS, "bond:bstate");
-  }
   // fix fictitious-stress: its sums in this loop
   fs_acc = fs_facet = nullptr;
   int merged = 0;
   if (fs_on) {
-    // without fracture the force average's facet forces join the springs in one pass
-    // after the fix's stresses (springs_and_traction); with fracture the fix decides
-    // ruptures on the total force in its own pass (check_deferred)
-    fs_acc = fict->begin_tally(&fs_facet, &fs_mode, !fracture_on, &merged);
+    // force average: its facet forces join the springs in one pass after the fix's
+    // stresses (springs_and_traction), which also decides ruptures on the total force
+    // (one fix only: with two, the other's own pass reads the spring state of its bonds)
+    fs_acc = fict->begin_tally(&fs_facet, &fs_mode, nfict == 1, &merged);
     fs_stride = fict->acc_stride();
     fs_groupbit = fict->groupbit;
   }
@@ -548,10 +544,22 @@ void BondRBSNAniso::compute(int eflag, int vflag)
     hot_on = 1;    // the pass with the springs reads the copy, the sums the tally rows
     refresh_hot(fs_mode == 4);
     const int newton = force->newton_bond;
-    if (fs_mode == 4) newton ? tally_only<1, 1>() : tally_only<0, 1>();
-    else newton ? tally_only<1, 0>() : tally_only<0, 0>();
+    if (fracture_on) {
+      if (fs_mode == 4) newton ? tally_only<1, 1, 1>() : tally_only<0, 1, 1>();
+      else newton ? tally_only<1, 0, 1>() : tally_only<0, 0, 1>();
+    } else {
+      if (fs_mode == 4) newton ? tally_only<1, 1, 0>() : tally_only<0, 1, 0>();
+      else newton ? tally_only<1, 0, 0>() : tally_only<0, 0, 0>();
+    }
     springs_pending = 1;
     return;
+  }
+  // the spring state of the bonds whose rupture fix fictitious-stress decides in its own
+  // pass (the forms other than force average)
+  if (fracture_on && defer_groupbit && neighbor->nbondlist > nbstate_max) {
+    nbstate_max = neighbor->nbondlist + neighbor->nbondlist / 4 + 16;
+    memory->destroy(bstate);
+    memory->create(bstate, nbstate_max, NBS, "bond:bstate");
   }
   // the loops that read only the bond loop's part of the records: the springs, with or
   // without fracture, and the force average's sums from the grains' nuclei (eval's FICT 0,
@@ -599,8 +607,12 @@ void BondRBSNAniso::refresh_hot(int with_tally)
     memory->destroy(tal);
     memory->create(tal, maxtal, lsq::NTAL, "bond:tal");
   }
-  for (int n = 0; n < nbondlist; n++)
-    if (bondlist[n][2] > 0) lsq::tally_row(bondstore[n], tal[n]);
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    lsq::tally_row(bondstore[n], tal[n]);
+    // a broken bond: h < 0 (tally_only skips it; break_bond marks a rupture the same way)
+    if (bondstore[n][REC_STATE] != BOND_INTACT) tal[n][lsq::TAL_H] = -1.0;
+  }
   tal_ok = 1;
 }
 
@@ -821,14 +833,15 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
 }
 
 /* ----------------------------------------------------------------------
-   force average of fix fictitious-stress without fracture, first pass: the
-   least-squares sums of the fix's strain estimate from every intact bond of
-   its group, nothing else (the springs follow in eval_traction, when the fix
-   has the stresses).  NUC: D from the grains' lab-frame nuclei (rotations()
-   rows from column 9), else from the records' own nucleus offsets.
+   force average of fix fictitious-stress, first pass: the least-squares
+   sums of the fix's strain estimate from every intact bond of its group,
+   and with FRAC the broken bonds counted per grain, nothing else (the
+   springs follow in eval_traction, when the fix has the stresses).  NUC: D
+   from the grains' lab-frame nuclei (rotations() rows from column 9) and
+   the tally rows, else from the records' own nucleus offsets.
 ------------------------------------------------------------------------- */
 
-template <int NEWTON, int NUC> void BondRBSNAniso::tally_only()
+template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
 {
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
@@ -865,6 +878,12 @@ template <int NEWTON, int NUC> void BondRBSNAniso::tally_only()
     const double *rec = rec_of[n];
     double *ta = (NEWTON || a < nlocal) ? AC(a) : nullptr;
     double *tb = (NEWTON || b < nlocal) ? AC(b) : nullptr;
+    if (FRAC && (NUC ? rec[lsq::TAL_H] < 0.0 : rec[REC_STATE] != BOND_INTACT)) {
+      // broken facets leave the estimate; counted for its conditioning test
+      if (ta) ta[lsq::ACC_BROKEN] += 1.0;
+      if (tb) tb[lsq::ACC_BROKEN] += 1.0;
+      continue;
+    }
     if (NUC)
       lsq::tally_row_nuclei(rec, RM(a) + 9, RM(b) + 9, RM(a), RM(b), ta, tb);
     else
@@ -884,19 +903,27 @@ void BondRBSNAniso::springs_and_traction(double **sf, int fbit, double *fvirial,
 {
   if (!springs_pending) return;
   springs_pending = 0;
+  if (fracture_on) traction_dispatch<1>(sf, fbit, fvirial, vflag);
+  else traction_dispatch<0>(sf, fbit, fvirial, vflag);
+}
+
+template <int FRAC>
+void BondRBSNAniso::traction_dispatch(double **sf, int fbit, double *fvirial, int vflag)
+{
   const int newton = force->newton_bond;
   if (evflag) {
-    if (vflag) newton ? eval_traction<1, 1, 1>(sf, fbit, fvirial) : eval_traction<0, 1, 1>(sf, fbit, fvirial);
-    else newton ? eval_traction<1, 1, 0>(sf, fbit, fvirial) : eval_traction<0, 1, 0>(sf, fbit, fvirial);
+    if (vflag) newton ? eval_traction<1, 1, 1, FRAC>(sf, fbit, fvirial) : eval_traction<0, 1, 1, FRAC>(sf, fbit, fvirial);
+    else newton ? eval_traction<1, 1, 0, FRAC>(sf, fbit, fvirial) : eval_traction<0, 1, 0, FRAC>(sf, fbit, fvirial);
   } else {
-    if (vflag) newton ? eval_traction<1, 0, 1>(sf, fbit, fvirial) : eval_traction<0, 0, 1>(sf, fbit, fvirial);
-    else newton ? eval_traction<1, 0, 0>(sf, fbit, fvirial) : eval_traction<0, 0, 0>(sf, fbit, fvirial);
+    if (vflag) newton ? eval_traction<1, 0, 1, FRAC>(sf, fbit, fvirial) : eval_traction<0, 0, 1, FRAC>(sf, fbit, fvirial);
+    else newton ? eval_traction<1, 0, 0, FRAC>(sf, fbit, fvirial) : eval_traction<0, 0, 0, FRAC>(sf, fbit, fvirial);
   }
 }
 
-template <int NEWTON, int EVFLAG, int VFLAG>
+template <int NEWTON, int EVFLAG, int VFLAG, int FRAC>
 void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
 {
+  double **bondstore = fix_bond_history->bondstore;
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
   int **bondlist = neighbor->bondlist;
@@ -932,15 +959,58 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
     if (type <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     record::order_ends(tag, a, b);
-    double S[6];
+    const double *rec = hot[n];
+    const int in = mask[a] & mask[b] & fbit;
+    double S[6], ebond;
     const double *Sab = nullptr;
-    if (mask[a] & mask[b] & fbit) {
-      const double *Sa = SF(a), *Sb = SF(b);
-      for (int k = 0; k < 6; k++) S[k] = Sa[k] + Sb[k];
-      Sab = S;
+    if (FRAC && rec[REC_STATE] != BOND_INTACT) {
+      // a contact (its history is in the full record); no fictitious force
+      ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
+      Ff[0] = Ff[1] = Ff[2] = 0.0;
+    } else {
+      if (in) {
+        const double *Sa = SF(a), *Sb = SF(b);
+        for (int k = 0; k < 6; k++) S[k] = Sa[k] + Sb[k];
+        Sab = S;
+      }
+      if (!FRAC || !breakable[type]) {
+        ebond = rbsn_bond_traction(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
+                                   QU(b), Sab, F, Ff, TA, TB);
+      } else {
+        // the criteria on the total facet force where the fix acts, on the spring's
+        // elsewhere; a bond that fails keeps this step's spring force (without the
+        // fictitious one) and is a contact from the next evaluation on
+        BondState st;
+        double fc[6];
+        ebond = rbsn_bond_traction(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
+                                   QU(b), Sab, F, Ff, TA, TB, &st, fc);
+        if (in) {
+          double Fn, T[3];
+          const int mode = fracture::check_total(
+              strength[type], rec[REC_IA], st.Fn, st.Tl, fracture::bend_term(rec[REC_IA15], st.Ms, st.Mt),
+              fracture::twist_term(rec[REC_IA15], st.Mn), Ff, fc + 3, Fn, T);
+          if (mode != BOND_INTACT) {
+            break_total(n, a, b, mode, st, Fn, T, fc + 3, ebond);
+            // this step: the spring alone
+            ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
+                              QU(b), F, TA, TB);
+            Ff[0] = Ff[1] = Ff[2] = 0.0;
+          }
+        } else {
+          const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
+                                                st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
+          if (mode != BOND_INTACT) {
+            const double sv[3] = {st.dn, st.ds, st.dt};
+            break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
+            // from this step on the facet is a contact (as in eval())
+            const double espring = ebond;
+            ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F, TA,
+                                 TB);
+            erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
+          }
+        }
+      }
     }
-    const double ebond = rbsn_bond_traction(hot[n], E[type], alpha[type], X(a), X(b), RM(a),
-                                            RM(b), QU(a), QU(b), Sab, F, Ff, TA, TB);
     if (NEWTON || a < nlocal) {
       double *fa = FF(a), *ta = TQ(a);
       for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
@@ -981,7 +1051,10 @@ void BondRBSNAniso::break_bond(int n, int a, int b, int mode, const double *st, 
   const int type = neighbor->bondlist[n][2];
   double *rec = fix_bond_history->bondstore[n];
   rec[REC_STATE] = mode;
-  if (n < nhot && hot_src == fix_bond_history->bondstore) hot[n][REC_STATE] = mode;
+  if (n < nhot && hot_src == fix_bond_history->bondstore) {
+    hot[n][REC_STATE] = mode;
+    if (tal_ok) tal[n][lsq::TAL_H] = -1.0;    // the sums' pass skips it
+  }
   nbreak_local++;
   const ContactParams cw = {contact[type].kc * rec[REC_KW], contact[type].kt * rec[REC_KW],
                            contact[type].mu};
@@ -1043,6 +1116,27 @@ void BondRBSNAniso::break_deferred(int n, int a, int b, int mode, double Fn, con
   const double ec =
       rbsn_contact(r, contact[type], atom->x[a], atom->x[b], rotmat[a], rotmat[b], F, TA, TB);
   erelease_local += (force->newton_bond ? 1.0 : local_share(a, b)) * (bstate[n][BS_E] - ec);
+}
+
+/* a rupture found by eval_traction on the total facet force (Fn, T: its
+   normal force and shear force in the lab frame; nl: A's facet normal), as
+   break_deferred does from the state it keeps; espring: the spring energy
+   at this state */
+void BondRBSNAniso::break_total(int n, int a, int b, int mode, const LDEM::BondState &st,
+                                double Fn, const double *T, const double *nl, double espring)
+{
+  const double *rec = fix_bond_history->bondstore[n];
+  double sl[3], tl[3];
+  rbsn::matvec(rotmat[a], rec + REC_S, sl);
+  rbsn::cross(nl, sl, tl);
+  const double sv[3] = {st.dn, st.ds, st.dt};
+  break_bond(n, a, b, mode, sv, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
+  double r[REC_SIZE], F[3], TA[3], TB[3];
+  for (int k = 0; k < REC_SIZE; k++) r[k] = rec[k];
+  const int type = neighbor->bondlist[n][2];
+  const double ec =
+      rbsn_contact(r, contact[type], atom->x[a], atom->x[b], rotmat[a], rotmat[b], F, TA, TB);
+  erelease_local += (force->newton_bond ? 1.0 : local_share(a, b)) * (espring - ec);
 }
 
 double BondRBSNAniso::local_share(int a, int b) const

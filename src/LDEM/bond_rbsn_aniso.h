@@ -95,11 +95,13 @@ class BondRBSNAniso : public Bond {
   // (least-squares sums and facet data, or the symmetric form's first pass), so that the
   // fix need not loop over the bonds again for them.  nullptr: no such fix (reset in init_style)
   class FixFictitiousStress *fict;
-  // force average of fix fictitious-stress without fracture: compute() makes only that
-  // fix's sums (tally_only) and leaves the springs to this pass, which the fix calls once
-  // it has the grains' stresses (sf: 6 per grain, Voigt, lab frame): the spring force and
-  // the fictitious facet force of every intact bond at once, one update of f and torque per
-  // grain and bond.  fbit: the fix's group; fvirial: its global virial (vflag: add to it)
+  int nfict;    // fixes fictitious-stress on this style (each counts itself in its init())
+  // force average of fix fictitious-stress: compute() makes only that fix's sums
+  // (tally_only) and leaves the springs to this pass, which the fix calls once it has the
+  // grains' stresses (sf: 6 per grain, Voigt, lab frame): the spring force and the
+  // fictitious facet force of every intact bond at once, one update of f and torque per
+  // grain and bond, and the rupture criteria on their sum; the contacts of broken facets.
+  // fbit: the fix's group; fvirial: its global virial (vflag: add to it)
   void springs_and_traction(double **sf, int fbit, double *fvirial, int vflag);
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
@@ -175,9 +177,12 @@ class BondRBSNAniso : public Bond {
   template <int NEWTON, int EVFLAG, int FRAC, int FICT> void eval();
   // the fix's sums alone (NUC: from the grains' nuclei, else the records' offsets), and
   // the pass with the springs that follows
-  template <int NEWTON, int NUC> void tally_only();
-  template <int NEWTON, int EVFLAG, int VFLAG>
+  template <int NEWTON, int NUC, int FRAC> void tally_only();
+  template <int FRAC> void traction_dispatch(double **sf, int fbit, double *fvirial, int vflag);
+  template <int NEWTON, int EVFLAG, int VFLAG, int FRAC>
   void eval_traction(double **sf, int fbit, double *fvirial);
+  void break_total(int n, int a, int b, int mode, const LDEM::BondState &st, double Fn,
+                   const double *T, const double *nl, double espring);
   int springs_pending;    // compute() left this evaluation's springs to springs_and_traction
 };
 

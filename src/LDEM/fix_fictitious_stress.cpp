@@ -257,7 +257,9 @@ void FixFictitiousStress::init()
       error->all(FLERR, "Fix fictitious-stress needs the elastically uniform lattice: "
                  "bond_coeff alpha 1 (type {} has alpha {})", t, bond->alpha[t]);
   // breakable bonds that carry a fictitious force are checked here, on the total force
-  if (bond->fracture_on) bond->defer_groupbit = groupbit;
+  // (every such fix's group: with two fixes on disjoint groups both decide on their bonds)
+  if (bond->fracture_on) bond->defer_groupbit |= groupbit;
+  bond->nfict++;
   // the bond loop makes the estimator's sums (the least-squares ones, and for force
   // average the facet data; the symmetric form's first pass) in its own pass over the bonds
   bond->fict = this;

@@ -345,7 +345,7 @@ LDEM_HOT double rbsn_bond_impl(const double *rec, double E, double alpha, const 
   using namespace rbsn;
   FacetKinematics fk;
   facet_kinematics(rec, xA, xB, RA, RB, fk);
-  if (!TRACTION && facet)
+  if (facet)
     for (int k = 0; k < 3; k++) {
       facet[k] = fk.pm[k];
       facet[3 + k] = fk.nl[k];
@@ -417,14 +417,16 @@ LDEM_HOT double rbsn_bond(const double *rec, double E, double alpha, const doubl
 
 /* The spring forces of an intact bond and the fictitious facet force Ff (above) on A, at
    the same point; F: the spring force on A (the total is F + Ff), TA, TB: the torques of
-   the total; returns the spring energy. */
+   the total; returns the spring energy.  state, facet: as rbsn_bond's (the spring's state
+   and the force point and normal), where asked for. */
 LDEM_HOT double rbsn_bond_traction(const double *rec, double E, double alpha, const double *xA,
                                    const double *xB, const double *RA, const double *RB,
                                    const double *qA, const double *qB, const double *Sab,
-                                   double *F, double *Ff, double *TA, double *TB)
+                                   double *F, double *Ff, double *TA, double *TB,
+                                   BondState *state = nullptr, double *facet = nullptr)
 {
-  return rbsn_bond_impl<true>(rec, E, alpha, xA, xB, RA, RB, qA, qB, F, TA, TB, nullptr,
-                              nullptr, Sab, Ff);
+  return rbsn_bond_impl<true>(rec, E, alpha, xA, xB, RA, RB, qA, qB, F, TA, TB, state, facet,
+                              Sab, Ff);
 }
 
 }    // namespace LDEM
