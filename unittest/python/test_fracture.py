@@ -176,6 +176,38 @@ def test_rupture_is_decided_on_the_total_facet_force(tmp_path):
     lmp.close()
 
 
+def test_two_fixes_on_disjoint_groups_both_decide_on_the_total_force(tmp_path):
+    """The same uniaxial strain on a 3 x 3 x 4 lattice whose lower and upper halves (two
+    layers each, so every grain keeps an estimate) carry a fix fictitious-stress each:
+    every bond normal to x lies in one half and must break on its total facet force, in
+    both halves (24), and none before the strain.  Until 2026-12-21 only the last fix's
+    group was checked on the total force; the other fix's bonds were checked on spring
+    state never written for them (measured on that build: 7 of 75 bonds broke at the
+    unstrained state)."""
+    eps_total, eps_spring = SIGMA_T / C11, SIGMA_T / E_R
+    data = tmp_path / "lat4.data"
+    data.write_text(cube_lattice(3, 3, 4, a=A))
+    m = MAT
+    fs = f"fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']}"
+    lmp = ldemtest.open_lammps(tmp_path, HEAD, data, f"""bond_style rbsn/aniso
+bond_coeff * {E_R} {BREAK}
+region lo block INF INF INF INF INF {2 * A} units box
+group lo region lo
+group hi subtract all lo
+fix fs1 lo {fs}
+fix fs2 hi {fs}
+compute frac all rbsn/fracture
+thermo_style custom step c_frac[1]
+run 0 post no
+""")
+    assert counts(lmp) == [0, 0, 0, 75]
+    e = np.zeros((3, 3))
+    e[0, 0] = 0.5 * (eps_total + eps_spring)
+    strain(lmp, e)
+    assert counts(lmp) == [24, 0, 24, 51]
+    lmp.close()
+
+
 def test_grain_stress_cleavage_columns(tmp_path):
     th = math.radians(30.0)
     a = np.array([math.sin(th), 0.0, math.cos(th)])
