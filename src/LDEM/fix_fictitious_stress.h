@@ -65,10 +65,10 @@ class FixFictitiousStress : public Fix {
   // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
   // *mode: 1 least-squares sums, 2 with the facet data, 3 the symmetric form's first pass
   // (LDEM::lsq::sym layout).  merge_ok: the style can leave its springs to a pass after
-  // this fix's stresses (no fracture); *merged = 1 where this fix takes that (force
-  // average): then the loop makes only the sums (no facet data, *facet nullptr), and
-  // pre_reverse() has the style apply springs and facet forces together
-  // (BondRBSNAniso::springs_and_traction)
+  // this fix's stresses (the only fix of this style); *merged = 1 where this fix takes
+  // that (force average): then the loop makes only the sums (no facet data, *facet
+  // nullptr), and pre_reverse() has the style apply springs, contacts and facet forces
+  // together and decide ruptures on the total force (BondRBSNAniso::springs_and_traction)
   double **begin_tally(double ***facet, int *mode, int merge_ok, int *merged);
   // for bond_style rbsn/aniso, before its rotations: the grains' nucleus offsets (body
   // frame, rows from column *col) where it should make their lab-frame nuclei, or nullptr;
