@@ -707,10 +707,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     // at 1e5 with it)
     if (n + PREFETCH_REC < nbondlist) {
       if (use_hot) {
-        // a row of 232 bytes: its first and last byte and the lines between
-        const char *r = (const char *) hot[n + PREFETCH_REC];
-        for (int l = 0; l < 8 * REC_HOT; l += 64) __builtin_prefetch(r + l);
-        __builtin_prefetch(r + 8 * REC_HOT - 1);
+        prefetch_hot(n + PREFETCH_REC);
       } else {
         const char *r = (const char *) bondstore[n + PREFETCH_REC];
         constexpr int bytes = FICT == 3 ? 384 : 320;
@@ -951,9 +948,7 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
       }
     }
     if (n + PREFETCH_REC < nbondlist) {
-      const char *r = (const char *) hot[n + PREFETCH_REC];
-      for (int l = 0; l < 8 * REC_HOT; l += 64) __builtin_prefetch(r + l);
-      __builtin_prefetch(r + 8 * REC_HOT - 1);
+      prefetch_hot(n + PREFETCH_REC);
     }
     const int type = bondlist[n][2];
     if (type <= 0) continue;
@@ -990,7 +985,8 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
               strength[type], rec[REC_IA], st.Fn, st.Tl, fracture::bend_term(rec[REC_IA15], st.Ms, st.Mt),
               fracture::twist_term(rec[REC_IA15], st.Mn), Ff, fc + 3, Fn, T);
           if (mode != BOND_INTACT) {
-            break_total(n, a, b, mode, st, Fn, T, fc + 3, ebond);
+            const double sv[3] = {st.dn, st.ds, st.dt};
+            break_total(n, a, b, mode, sv, Fn, T, fc + 3, ebond);
             // this step: the spring alone
             ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a),
                               QU(b), F, TA, TB);
@@ -1102,35 +1098,25 @@ void BondRBSNAniso::facet_normal(int n, int a, double *nl) const
 void BondRBSNAniso::break_deferred(int n, int a, int b, int mode, double Fn, const double *T,
                                    const double *nl)
 {
+  break_total(n, a, b, mode, bstate[n] + BS_DN, Fn, T, nl, bstate[n][BS_E]);
+}
+
+/* a rupture on the total facet force (Fn, T: its normal force and shear
+   force in the lab frame; nl: A's facet normal; jump: the spring's
+   displacement jump, facet frame; espring: the spring energy at this state),
+   from eval_traction or, with the spring state the bond loop kept, from
+   break_deferred */
+void BondRBSNAniso::break_total(int n, int a, int b, int mode, const double *jump, double Fn,
+                                const double *T, const double *nl, double espring)
+{
   // the shear force in the facet frame, for the contact's history
   const double *rec = fix_bond_history->bondstore[n];
   double sl[3], tl[3];
   rbsn::matvec(rotmat[a], rec + REC_S, sl);
   rbsn::cross(nl, sl, tl);
-  break_bond(n, a, b, mode, bstate[n] + BS_DN, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
+  break_bond(n, a, b, mode, jump, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
   // the spring's energy at this state (tallied this step) minus the new contact's, on a
   // copy of the record (the contact updates its history when evaluated)
-  double r[REC_SIZE], F[3], TA[3], TB[3];
-  for (int k = 0; k < REC_SIZE; k++) r[k] = rec[k];
-  const int type = neighbor->bondlist[n][2];
-  const double ec =
-      rbsn_contact(r, contact[type], atom->x[a], atom->x[b], rotmat[a], rotmat[b], F, TA, TB);
-  erelease_local += (force->newton_bond ? 1.0 : local_share(a, b)) * (bstate[n][BS_E] - ec);
-}
-
-/* a rupture found by eval_traction on the total facet force (Fn, T: its
-   normal force and shear force in the lab frame; nl: A's facet normal), as
-   break_deferred does from the state it keeps; espring: the spring energy
-   at this state */
-void BondRBSNAniso::break_total(int n, int a, int b, int mode, const LDEM::BondState &st,
-                                double Fn, const double *T, const double *nl, double espring)
-{
-  const double *rec = fix_bond_history->bondstore[n];
-  double sl[3], tl[3];
-  rbsn::matvec(rotmat[a], rec + REC_S, sl);
-  rbsn::cross(nl, sl, tl);
-  const double sv[3] = {st.dn, st.ds, st.dt};
-  break_bond(n, a, b, mode, sv, Fn, rbsn::dot(T, sl), rbsn::dot(T, tl));
   double r[REC_SIZE], F[3], TA[3], TB[3];
   for (int k = 0; k < REC_SIZE; k++) r[k] = rec[k];
   const int type = neighbor->bondlist[n][2];

@@ -146,6 +146,13 @@ class BondRBSNAniso : public Bond {
   double **tal;
   int maxtal, tal_ok;
   void refresh_hot(int with_tally = 0);
+  // a row of the copy (232 bytes): its first and last byte and the lines between
+  void prefetch_hot(int n) const
+  {
+    const char *r = (const char *) hot[n];
+    for (int l = 0; l < 8 * LDEM::REC_HOT; l += 64) __builtin_prefetch(r + l);
+    __builtin_prefetch(r + 8 * LDEM::REC_HOT - 1);
+  }
   void copy_hot();
 
   class FixStoreLocal *fix_store_local;
@@ -181,7 +188,7 @@ class BondRBSNAniso : public Bond {
   template <int FRAC> void traction_dispatch(double **sf, int fbit, double *fvirial, int vflag);
   template <int NEWTON, int EVFLAG, int VFLAG, int FRAC>
   void eval_traction(double **sf, int fbit, double *fvirial);
-  void break_total(int n, int a, int b, int mode, const LDEM::BondState &st, double Fn,
+  void break_total(int n, int a, int b, int mode, const double *jump, double Fn,
                    const double *T, const double *nl, double espring);
   int springs_pending;    // compute() left this evaluation's springs to springs_and_traction
 };
