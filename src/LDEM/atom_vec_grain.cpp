@@ -330,6 +330,11 @@ void AtomVecGrain::sort_local(int force)
     copy(spare, empty, 0);
     sfc_current[empty] = sfc_permute[empty];
   }
+  // The map points to the old slots until the next exchange and borders; anything that
+  // looks up a tag in between (Comm::setup asks the bond style for its longest bond at
+  // every run's setup, right after this sort) must find the new ones. The ghosts are
+  // untouched, so they are mapped again as they were, behind the local atoms.
+  if (atom->map_style != Atom::MAP_NONE) atom->map_set();
 }
 
 /* ----------------------------------------------------------------------

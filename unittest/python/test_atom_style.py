@@ -383,6 +383,44 @@ write_data order.data nocoeff
     assert np.median(dist_h) < np.median(dist_b) / 2
 
 
+def test_ghost_cutoff_from_the_longest_bond_without_comm_modify(cylinder, tmp_path):
+    """Without a pair style and without comm_modify cutoff, LAMMPS takes the ghost cutoff
+    from the bond style's estimate of the longest bond: 1.1 times it plus the skin.  The
+    estimate looks the partners up by tag right after the Hilbert sort of the run's setup;
+    with the atom map left pointing to the old slots it measured grains that are not
+    bonded (up to the specimen's size), and every rank held the other's grains as ghosts.
+    With an explicit cutoff above the longest bond LAMMPS must not warn either."""
+    shutil.copy(cylinder, tmp_path / "cyl.data")
+    header, sec = parse_data(tmp_path / "cyl.data")
+    pos = {int(r[0]): np.array(r[5:8], dtype=float) for r in sec["Atoms"]}
+    longest = max(np.linalg.norm(pos[int(b[2])] - pos[int(b[3])]) for b in sec["Bonds"])
+    assert 0.005 < longest < 0.02
+
+    def run(head):
+        script = head + READ_DATA.format(file="cyl.data") + """
+bond_style rbsn/aniso
+bond_coeff * 60e9
+fix nve all nve/grain
+run 0 post no
+info communication
+run 10
+"""
+        res = run_lammps(script, tmp_path, nprocs=2)
+        assert res.returncode == 0, res.output[-2000:]
+        return res
+
+    res = run(HEAD.replace("comm_modify cutoff 0.02\n", ""))
+    cut = float(re.search(r"Communication cutoff = (\S+)", res.output).group(1))
+    skin = 0.001     # LAMMPS' default neighbour skin in units si
+    assert cut == pytest.approx(1.1 * longest + skin, rel=1e-9)
+    nghost = float(re.search(r"Nghost:\s+(\S+) ave", res.output).group(1))
+    # the ghosts of a layer of about two grain sizes on each side of the cut
+    assert nghost < 0.3 * 1000 / 2
+    assert "Communication cutoff" not in re.sub(r"Communication cutoff = .*", "", res.output)
+    res = run(HEAD)      # comm_modify cutoff 0.02
+    assert "WARNING: Communication cutoff" not in res.output
+
+
 def test_hilbert_sort_follows_atom_modify_and_stays_the_last_fix(cylinder, tmp_path):
     """The Hilbert sort runs in the pre_exchange of the internal fix LDEM_SORT, which must
     come after every other fix (fix neigh/history, for one, moves contact histories out of
