@@ -43,7 +43,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fict(nullptr), nfict(0), fix_bond_history(nullptr), id_fix_dummy(nullptr), id_fix_history(nullptr),
     r0_max_estimate(0.0), history_updates(0), nmax_rot(0), rotmat(nullptr), commbuf(nullptr),
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
-    hot(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
+    hot(nullptr), ends(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
     tal(nullptr), maxtal(0), tal_ok(0),
     fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0),
     springs_pending(0)
@@ -73,6 +73,7 @@ BondRBSNAniso::~BondRBSNAniso()
   delete[] id_fix_store_local;
   memory->destroy(rotmat);
   memory->destroy(hot);
+  memory->destroy(ends);
   memory->destroy(tal);
   memory->destroy(commbuf);
   memory->destroy(bstate);
@@ -624,13 +625,20 @@ void BondRBSNAniso::copy_hot()
     maxhot = nbondlist + nbondlist / 8 + 16;
     memory->destroy(hot);
     memory->create(hot, maxhot, REC_HOT, "bond:hot");
+    memory->destroy(ends);
+    memory->create(ends, maxhot, 2, "bond:ends");
   }
   int **bondlist = neighbor->bondlist;
+  const tagint *tag = atom->tag;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;    // not read
     const double *r = bondstore[n];
     double *h = hot[n];
     for (int k = 0; k < REC_HOT; k++) h[k] = r[k];
+    int a = bondlist[n][0], b = bondlist[n][1];
+    record::order_ends(tag, a, b);
+    ends[n][0] = a;
+    ends[n][1] = b;
   }
   nhot = nbondlist;
   hot_ncalls = neighbor->ncalls;
@@ -690,14 +698,13 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(X(j));
-        __builtin_prefetch(RM(j));
-        __builtin_prefetch(RM(j) + 8);
-        __builtin_prefetch(QU(j));
-        __builtin_prefetch(FF(j), 1);
-        __builtin_prefetch(TQ(j), 1);
-        if (FICT) __builtin_prefetch(AC(j), 1);
-        if (FICT == 2 && fnuc) __builtin_prefetch(RM(j) + 11);
+        X.prefetch(j);
+        RM.prefetch(j);
+        __builtin_prefetch(QU(j));    // 32 bytes, aligned: one line
+        FF.prefetch<1>(j);
+        TQ.prefetch<1>(j);
+        if (FICT) AC.prefetch<1>(j);
+        if (FICT) __builtin_prefetch(mask + j);
       }
     }
     // and the part of its record this loop reads, further ahead: the records are a
@@ -720,8 +727,17 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       if (FICT == 3) ffacet[n][lsq::sym::BOND_SIGN] = 0.0;
       continue;
     }
-    int a = bondlist[n][0], b = bondlist[n][1];
-    const bool swapped = record::order_ends(tag, a, b);
+    int a, b;
+    bool swapped;
+    if (use_hot) {
+      a = ends[0][2 * n];
+      b = ends[0][2 * n + 1];
+      swapped = a != bondlist[n][0];
+    } else {
+      a = bondlist[n][0];
+      b = bondlist[n][1];
+      swapped = record::order_ends(tag, a, b);
+    }
     // force average of fix fictitious-stress: the spring kernel leaves the facet point and
     // normal of an intact bond where that fix reads them (the same values it would compute)
     // (symmetric form: the facet normal, for its lab-frame sums)
@@ -849,16 +865,17 @@ template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
   const int fbit = fs_groupbit;
   double **rec_of = NUC ? tal : fix_bond_history->bondstore;
   const rbsn::Rows<double> X{atom->x[0], 3}, RM{rotmat[0], NROT}, AC{fs_acc[0], fs_stride};
-  constexpr int PREFETCH = 8, PREFETCH_REC = 24;
+  const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
+  constexpr int PREFETCH = 16, PREFETCH_REC = 32;
   for (int n = 0; n < nbondlist; n++) {
     if (n + PREFETCH < nbondlist) {
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(RM(j));
-        __builtin_prefetch(RM(j) + 8);
-        if (!NUC) __builtin_prefetch(X(j));
-        __builtin_prefetch(AC(j), 1);
+        RM.prefetch(j);
+        if (!NUC) X.prefetch(j);
+        AC.prefetch<1>(j);
+        __builtin_prefetch(mask + j);
       }
     }
     if (n + PREFETCH_REC < nbondlist) {
@@ -869,9 +886,8 @@ template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
         for (int l = 0; l < 8 * REC_SIZE; l += 64) __builtin_prefetch(r + l);
     }
     if (bondlist[n][2] <= 0) continue;
-    int a = bondlist[n][0], b = bondlist[n][1];
+    const int a = EN[2 * n], b = EN[2 * n + 1];
     if (!(mask[a] & mask[b] & fbit)) continue;
-    record::order_ends(tag, a, b);
     const double *rec = rec_of[n];
     double *ta = (NEWTON || a < nlocal) ? AC(a) : nullptr;
     double *tb = (NEWTON || b < nlocal) ? AC(b) : nullptr;
@@ -930,6 +946,7 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
   const rbsn::Rows<double> X{atom->x[0], 3}, FF{atom->f[0], 3}, TQ{atom->torque[0], 3},
       RM{rotmat[0], NROT};
   const rbsn::Rows<const double> QU{atom->quat[0], 4}, SF{sf[0], 6};
+  const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
   constexpr int PREFETCH = 6, PREFETCH_REC = 24;
   double F[3], Ff[3], TA[3], TB[3], v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   for (int n = 0; n < nbondlist; n++) {
@@ -938,13 +955,13 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(X(j));
-        __builtin_prefetch(RM(j));
-        __builtin_prefetch(RM(j) + 8);
-        __builtin_prefetch(QU(j));
-        __builtin_prefetch(SF(j));
-        __builtin_prefetch(FF(j), 1);
-        __builtin_prefetch(TQ(j), 1);
+        X.prefetch(j);
+        RM.prefetch(j);
+        __builtin_prefetch(QU(j));    // 32 bytes, aligned: one line
+        SF.prefetch(j);
+        FF.prefetch<1>(j);
+        TQ.prefetch<1>(j);
+        __builtin_prefetch(mask + j);
       }
     }
     if (n + PREFETCH_REC < nbondlist) {
@@ -952,8 +969,7 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
     }
     const int type = bondlist[n][2];
     if (type <= 0) continue;
-    int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
+    const int a = EN[2 * n], b = EN[2 * n + 1];
     const double *rec = hot[n];
     const int in = mask[a] & mask[b] & fbit;
     double S[6], ebond;
@@ -1357,6 +1373,7 @@ double BondRBSNAniso::memory_usage()
   double bytes = Bond::memory_usage();
   bytes += (double) nmax_rot * NROT * sizeof(double);
   bytes += (double) maxhot * REC_HOT * sizeof(double);
+  bytes += (double) maxhot * 2 * sizeof(int);    // ends
   bytes += (double) maxtal * lsq::NTAL * sizeof(double);
   bytes += (double) nbstate_max * NBS * sizeof(double);
   return bytes;

@@ -136,6 +136,10 @@ class BondRBSNAniso : public Bond {
   // both (break_bond).  The full records stay where the contacts, the nuclei, the
   // symmetric form and the output read them.
   double **hot;
+  // and the two grains of every bond of the copy, ordered as the record is (A: the
+  // smaller ID, record::order_ends): the loops would otherwise read both grains' tags,
+  // scattered accesses that their prefetches do not cover
+  int **ends;
   int maxhot, nhot;
   int hot_on;    // this step's bond loop reads it (compute())
   bigint hot_ncalls;

@@ -1466,10 +1466,10 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(TS(j));
-        __builtin_prefetch(X(j));
-        __builtin_prefetch(FF(j), 1);
-        __builtin_prefetch(TQ(j), 1);
+        TS.prefetch(j);
+        X.prefetch(j);
+        FF.prefetch<1>(j);
+        TQ.prefetch<1>(j);
       }
       // and the bond's own row (two cache lines) of the data pass 1 left
       __builtin_prefetch(bd[n + PREFETCH]);
@@ -1680,10 +1680,10 @@ void FixFictitiousStress::apply_forces()
       const int *bp = bondlist[n + PREFETCH];
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
-        __builtin_prefetch(SF(j));
-        __builtin_prefetch(X(j));
-        __builtin_prefetch(FF(j), 1);
-        __builtin_prefetch(TQ(j), 1);
+        SF.prefetch(j);
+        X.prefetch(j);
+        FF.prefetch<1>(j);
+        TQ.prefetch<1>(j);
       }
     }
     int a = bondlist[n][0], b = bondlist[n][1];
