@@ -9,7 +9,8 @@ of grains (bench/scale).  For each size N (a box of N Voronoi grains of the same
   fix fictitious-stress (undamped, a small random velocity field) with LAMMPS' timing
   breakdown (Bond, Modify, Comm, Neigh, Other);
 * with --features N: at size N, one rank, the cost of each feature on its own (plain
-  springs; fictitious stress; breakable bonds with facet contacts; pair contacts);
+  springs; fictitious stress; breakable bonds with facet contacts; pair contacts; the
+  cleavage-split check);
 * with --orders: at every size, one rank, the same run with the grains in other memory
   orders ("bins": LAMMPS' row-major sort bins, atom_style grain sort bins; "unsorted":
   atom_modify sort 0 0, the data file's order), next to the default Hilbert order.
@@ -88,7 +89,7 @@ def specimen(n):
 
 # Asan gneiss (Table 1 of Park et al.); the fictitious stress on or off, breakable bonds on
 # or off, LAMMPS' granular pair style on or off
-def script(data, L, fictitious=True, fracture=False, pair=False, order="hilbert"):
+def script(data, L, fictitious=True, fracture=False, pair=False, split=False, order="hilbert"):
     style = "atom_style grain sort bins" if order == "bins" else "atom_style grain"
     sort = "atom_modify sort 0 0.0\n" if order == "unsorted" else ""
     s = f"""units si
@@ -105,6 +106,10 @@ read_data {data} fix LDEM_GRAINS NULL Grains fix LDEM_GRAINS vertices Vertices f
           else "bond_coeff * 68.3e9\n")
     if fictitious:
         s += "fix tiso all fictitious-stress 54.4e9 68.3e9 17.1e9 0.2 0.3\n"
+    if split:
+        # the cleavage check every 50 steps (the UCS example's strengths; nothing splits
+        # under the small random velocities)
+        s += "fix split all cleavage-split 6.9e6 57.6e6 0.0 every 50\n"
     if pair:
         s += ("pair_style granular\npair_coeff * * hooke 1.5e9 0.0 tangential linear_history "
               "1.5e9 0.0 0.32 damping viscoelastic\nneighbor 0.0005 bin\n"
@@ -166,7 +171,9 @@ for n in args.sizes:
         for name, kw in (("plain springs", dict(fictitious=False)),
                          ("fictitious stress", dict()),
                          ("fictitious + breakable bonds", dict(fracture=True)),
-                         ("fictitious + breakable bonds + pair granular", dict(fracture=True, pair=True))):
+                         ("fictitious + breakable bonds + pair granular", dict(fracture=True, pair=True)),
+                         ("fictitious + breakable bonds + cleavage-split every 50",
+                          dict(fracture=True, split=True))):
             r = lammps(data, spec["L"], 1, **kw)
             r["scene"] = name
             out["features"].append(r)
