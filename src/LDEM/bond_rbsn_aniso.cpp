@@ -859,7 +859,6 @@ template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
   int **bondlist = neighbor->bondlist;
-  tagint *tag = atom->tag;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const int fbit = fs_groupbit;
@@ -940,7 +939,6 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
   int **bondlist = neighbor->bondlist;
-  tagint *tag = atom->tag;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const rbsn::Rows<double> X{atom->x[0], 3}, FF{atom->f[0], 3}, TQ{atom->torque[0], 3},
