@@ -645,6 +645,21 @@ void BondRBSNAniso::copy_hot()
   hot_src = bondstore;
 }
 
+template <int NEWTON>
+double BondRBSNAniso::rupture_on_spring(int n, int a, int b, int type, int mode,
+                                        const BondState &st, double espring, const double *xa,
+                                        const double *xb, const double *Ra, const double *Rb,
+                                        double *F, double *TA, double *TB)
+{
+  const double sv[3] = {st.dn, st.ds, st.dt};
+  break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
+  // from this step on the facet is a contact
+  const double ebond = rbsn_contact(fix_bond_history->bondstore[n], contact[type], xa, xb, Ra,
+                                    Rb, F, TA, TB);
+  erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
+  return ebond;
+}
+
 /* ----------------------------------------------------------------------
    the hot loop: no allocation, no virtual calls, no feature branches.
    FRAC (any breakable type): broken facets act as frictional contacts;
@@ -772,15 +787,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
           } else {
             const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
                                                   st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
-            if (mode != BOND_INTACT) {
-              const double sv[3] = {st.dn, st.ds, st.dt};
-              break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
-              // from this step on the facet is a contact
-              const double espring = ebond;
-              ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F,
-                                   TA, TB);
-              erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
-            }
+            if (mode != BOND_INTACT)
+              ebond = rupture_on_spring<NEWTON>(n, a, b, type, mode, st, ebond, X(a), X(b),
+                                                RM(a), RM(b), F, TA, TB);
           }
         }
       }
@@ -1009,15 +1018,9 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
         } else {
           const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
                                                 st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
-          if (mode != BOND_INTACT) {
-            const double sv[3] = {st.dn, st.ds, st.dt};
-            break_bond(n, a, b, mode, sv, st.Fn, st.Fs, st.Ft);
-            // from this step on the facet is a contact (as in eval())
-            const double espring = ebond;
-            ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F, TA,
-                                 TB);
-            erelease_local += (NEWTON ? 1.0 : local_share(a, b)) * (espring - ebond);
-          }
+          if (mode != BOND_INTACT)
+            ebond = rupture_on_spring<NEWTON>(n, a, b, type, mode, st, ebond, X(a), X(b), RM(a),
+                                              RM(b), F, TA, TB);
         }
       }
     }

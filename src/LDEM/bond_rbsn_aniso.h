@@ -186,6 +186,13 @@ class BondRBSNAniso : public Bond {
   // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data, 3 the first pass
   // of its symmetric form
   template <int NEWTON, int EVFLAG, int FRAC, int FICT> void eval();
+  // a bond that failed on its spring force alone (mode; its state st, energy espring): a
+  // contact from this evaluation on (F, TA, TB replaced), the energy difference released;
+  // returns the contact's energy.  Out of the loops' way: called only at a rupture
+  template <int NEWTON>
+  double rupture_on_spring(int n, int a, int b, int type, int mode, const LDEM::BondState &st,
+                           double espring, const double *xa, const double *xb, const double *Ra,
+                           const double *Rb, double *F, double *TA, double *TB);
   // the fix's sums alone (NUC: from the grains' nuclei, else the records' offsets), and
   // the pass with the springs that follows
   template <int NEWTON, int NUC, int FRAC> void tally_only();
