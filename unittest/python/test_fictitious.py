@@ -217,6 +217,92 @@ def test_patch_test_ti(box, tmp_path, force):
             assert es < 1e-10, (E_R, deg, es)
 
 
+def face_patch_residuals(tmp_path, data, grains, force):
+    """The patch test with tractions: a uniform uniaxial stress along z (isotropy plane at
+    30 degrees from z in the x-z plane, E_R = E1), imposed as an affine field on the
+    nuclei, with its traction sigma n on every surface face applied to the face's grain as
+    a force (as LDEM applies loads: fix point/load, fix addforce); the x and y faces are
+    traction-free.  Returns, over the grains of the two layers at the faces (the surface
+    grains and their bonded neighbours): the RMS and the largest of |f + f_load| over a
+    bond force (the stress times the mean grain size squared), the RMS at the free faces
+    alone (more than 3 grain sizes from the z faces), the largest error of the Love-Weber
+    grain stress over the stress there, and how many grains were checked."""
+    N = grains.nuclei()
+    th = np.radians(30.0)
+    axis = np.array([np.sin(th), 0.0, np.cos(th)])
+    Cm = ti_stiffness(**PL, a=axis)
+    # the strain of sigma = s e_z e_z: C inverted on symmetric tensors (Voigt, tensor shear)
+    pairs = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
+    Cv = np.array([[Cm[a][b][c][d] * (1.0 if c == d else 2.0) for (c, d) in pairs]
+                   for (a, b) in pairs])
+    ev = np.linalg.solve(Cv, np.array([0, 0, -1e6, 0, 0, 0]))
+    eps = np.zeros((3, 3))
+    for v, (a, b) in zip(ev, pairs):
+        eps[a, b] = eps[b, a] = v
+    sig = np.einsum("ijkl,kl->ij", Cm, eps)
+    assert abs(sig[2, 2] + 1e6) < 1e-3 and np.abs(sig[:2, :]).max() < 1e-3
+    lmp = open_lammps(tmp_path, data, PL["E1"], fix_line(PL, axis, f"force {force}"))
+    impose(lmp, grains, N, np.eye(3) + eps, np.eye(3))
+    lmp.command("run 0 post no")
+    n = lmp.extract_global("nlocal")
+    ids = lmp.numpy.extract_atom("id")[:n].copy()
+    f = lmp.numpy.extract_atom("f")[:n].copy()
+    s = lmp.numpy.extract_compute("gs", 1, 2)[:n].copy()
+    lmp.close()
+    surf = {g for g in grains.ids if any(t <= 0 for t, _, _ in grains.faces[grains.index[g]])}
+    near = surf | {g for g in grains.ids
+                   if any(t in surf for t, _, _ in grains.faces[grains.index[g]] if t > 0)}
+    size = np.cbrt(np.mean(grains.volume))
+    lo, hi = grains.x.min(axis=0), grains.x.max(axis=0)
+    fbond = 1e6 * size ** 2
+    res, free, stress = [], [], []
+    for k in range(n):
+        g = int(ids[k])
+        if g not in near:
+            continue
+        kk = grains.index[g]
+        load = np.zeros(3)
+        for fi, (t, _, _) in enumerate(grains.faces[kk]):
+            if t <= 0:
+                area, _, nrm = grains.facet(kk, fi)
+                load += area * sig @ nrm
+        r = np.linalg.norm(f[k] + load) / fbond
+        res.append(r)
+        if lo[2] + 3 * size < grains.x[kk][2] < hi[2] - 3 * size:
+            free.append(r)
+            S = np.array([[s[k][0], s[k][3], s[k][4]], [s[k][3], s[k][1], s[k][5]],
+                          [s[k][4], s[k][5], s[k][2]]])
+            stress.append(np.abs(S - sig).max() / 1e6)
+    res, free = np.array(res), np.array(free)
+    return (np.sqrt(np.mean(res ** 2)), res.max(), np.sqrt(np.mean(free ** 2)), max(stress),
+            len(res))
+
+
+@pytest.mark.parametrize("force", ["average", "compact", "lever", "symmetric"])
+def test_patch_test_with_face_tractions(box, tmp_path, force):
+    """The patch test at the faces: a uniform stress, with its face tractions applied to the
+    surface grains as forces.  The facet-force forms leave every grain in equilibrium,
+    surface grains included (the springs and the facet forces both act on the bonds, so
+    both count the volume between the nuclei), and their grain stress at the free faces is
+    exact up to the second-order terms of the imposed field (3e-5 of the stress here).  The
+    symmetric form cannot (doc/fictitious_stress.md 7, "At the specimen's faces": no energy
+    of its kind passes this test), so its two layers at the faces carry self-equilibrated
+    forces; measured 2026-12-21: RMS 0.160 and at most 0.47 of a bond force over all faces,
+    RMS 0.125 at the free faces, surface-grain stresses there up to 11 % off.  Its bounds
+    here are that measurement with a margin, so that the defect does not grow unnoticed."""
+    grains = Grains(box)
+    rms, worst, rms_free, es, checked = face_patch_residuals(tmp_path, box, grains, force)
+    print(f"{force}: {checked} grains at the faces, residual RMS {rms:.3e}, largest "
+          f"{worst:.3e} of a bond force; free faces RMS {rms_free:.3e}, grain stress off by "
+          f"up to {es:.2e}")
+    assert checked > 400
+    if force == "symmetric":
+        assert 0.05 < rms < 0.2 and worst < 0.6 and rms_free < 0.16 and es < 0.15
+    else:
+        assert worst < 1e-9
+        assert es < 1e-4
+
+
 @pytest.mark.parametrize("consts,message", [
     (dict(E1=30e9, E2=70e9, G12=20e9, nu12=0.6, nu23=0.3), r"1 - nu23 - 2 nu12\^2 E2/E1"),
     (dict(E1=30e9, E2=-70e9, G12=20e9, nu12=0.2, nu23=0.3), r"E2 must be positive"),
