@@ -285,9 +285,8 @@ def test_patch_test_with_face_tractions(box, tmp_path, force):
     surface grains included (the springs and the facet forces both act on the bonds, so
     both count the volume between the nuclei), and their grain stress at the free faces is
     exact up to the second-order terms of the imposed field (3e-5 of the stress here).  The
-    symmetric form cannot (doc/fictitious_stress.md 7, "At the specimen's faces": with loads
-    on the grains and a Poisson coupling no symmetric stiffness passes this test for every
-    uniform stress), so its two layers at the faces carry self-equilibrated
+    symmetric form cannot (doc/fictitious_stress.md 7, "At the specimen's faces": no energy
+    of its form passes this test), so its two layers at the faces carry self-equilibrated
     forces; measured 2026-12-21: RMS 0.160 and at most 0.47 of a bond force over all faces,
     RMS 0.125 at the free faces, surface-grain stresses there up to 11 % off.  Its bounds
     here are that measurement with a margin, so that the defect does not grow unnoticed."""
