@@ -300,3 +300,62 @@ TEST(Estimator, WithoutTheRingRuleCrackedFacetsAreNotShared)
   std::printf("own broken partners only: worst interpolation mismatch %.2e\n", mis);
   EXPECT_GT(mis, 1e-3);
 }
+
+TEST(Estimator, SurfaceTensorIsTheVolumeNoSpringSpans)
+{
+  // Under a uniform strain the lattice's energy is 1/2 E_R tr(eps^2 sum_bonds A h n (x) n)
+  // (normal and shear springs E_R A / h, jump eps h n), and sum_bonds A h n (x) n is
+  // sum_i (V_i I - S_i): S (surface_tensor) is exactly the volume between the surface
+  // grains' nuclei and the surface, and, with cut facets, between a crack's two nuclei,
+  // which fix fictitious-stress's 'slivers yes' gives the lattice's energy back.
+  const Cells &c = box_cells();
+  const int n = (int) c.poly.size();
+  auto totals = [&](const std::set<std::pair<int, int>> &cracked) {
+    Mat3 grains = Mat3::Zero(), bonds = Mat3::Zero();
+    double vol = 0.0;
+    int nsurf = 0;
+    for (int i = 0; i < n; i++) {
+      const int nf = (int) c.poly[i].faces.size();
+      std::vector<char> cut(nf, 0);
+      for (int f = 0; f < nf; f++) {
+        const auto tag = c.poly[i].faces[f].tag;
+        if (tag <= 0) continue;
+        const int k = (int) tag - 1;
+        cut[f] = cracked.count({std::min(i, k), std::max(i, k)}) ? 1 : 0;
+        if (k > i && !cut[f]) {
+          const FacetProperties fp = c.poly[i].facet(f);
+          bonds += fp.area * c.h[i][f] * fp.normal * fp.normal.transpose();
+        }
+      }
+      EstimatorInput in;
+      in.cut = &cut;
+      const EstimatorWeights W = estimator_weights(c.poly[i], c.h[i], in);
+      EXPECT_LT((W.surface - surface_tensor(c.poly[i], c.h[i], &cut)).norm(),
+                1e-15 * W.volume);
+      bool surf = false;
+      for (int f = 0; f < nf; f++) surf = surf || c.poly[i].faces[f].tag <= 0 || cut[f];
+      if (!surf) EXPECT_EQ(W.surface.norm(), 0.0);
+      nsurf += surf;
+      grains += W.volume * Mat3::Identity() - W.surface;
+      vol += W.volume;
+    }
+    std::printf("%zu cracked facets, %d grains with a surface: |bonds - grains| / V = %.2e, "
+                "tr(sum S) / 3V = %.3f\n", cracked.size(), nsurf,
+                (bonds - grains).cwiseAbs().maxCoeff() / vol,
+                (vol * 3.0 - grains.trace()) / (3.0 * vol));
+    EXPECT_LT((bonds - grains).cwiseAbs().maxCoeff(), 1e-12 * vol);
+    return (vol * 3.0 - grains.trace()) / (3.0 * vol);
+  };
+  const double intact = totals({});
+  // the slivers of a 1000-grain box: a sizeable fraction of its volume
+  EXPECT_GT(intact, 0.02);
+  // crack 40 facets: each adds its bond's A h n (x) n to the grains' sums of S
+  std::set<std::pair<int, int>> cracked;
+  for (int i = 0; i < n && (int) cracked.size() < 40; i += 7)
+    for (const auto &f : c.poly[i].faces)
+      if (f.tag > 0 && (int) f.tag - 1 != i) {
+        cracked.insert({std::min(i, (int) f.tag - 1), std::max(i, (int) f.tag - 1)});
+        break;
+      }
+  EXPECT_GT(totals(cracked), intact);
+}

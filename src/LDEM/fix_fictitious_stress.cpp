@@ -46,6 +46,10 @@ using LDEM::lsq::NACC;
 // force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
 // correction C of the sums made from it (9; LDEM::lsq, "Grain nuclei")
 static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, MI_P = 12, MI_C = 15, NMI = 24;
+// symmetric form with slivers yes, in the columns of MI_P and MI_C (which only the other
+// forms use): the grain's sliver tensor S (LDEM::surface_tensor, body frame, xx yy zz xy
+// xz yz) and 1 where it is non-zero
+static constexpr int MI_Q = 12, MI_QON = 18;
 // largest offset delta of a record's nucleus from its grain's, relative to h, for which
 // the bond loop uses the grains' nuclei. Measured on boxes of 1e4 / 1e5 / 1e6 grains:
 // 1.2e-11 / 3.5e-9 / 9.6e-9 (the round-off of the data file's geometry in the nucleus fit
@@ -66,7 +70,8 @@ static constexpr int SYM_SG = lsq::sym::ACC_SG, SYM_BROKEN = lsq::sym::ACC_BROKE
 enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2, FORCE_SYMMETRIC = 3 };
 // per grain, symmetric form: T (9) and the estimator used
 static constexpr int TS_MODE = 9, NTS = 10;
-enum { EST_NONE = 0, EST_SHARED = 1, EST_LSQ = 2 };
+// EST_SURF: shared weights and the sliver term (tsc: its T for the least-squares vectors)
+enum { EST_NONE = 0, EST_SHARED = 1, EST_LSQ = 2, EST_SURF = 3 };
 // per grain, compact form: lab-frame G (9), lab-frame axis (3), has-estimate flag (1)
 static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 
@@ -76,15 +81,20 @@ static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
      force average|symmetric|compact|lever   estimator and force form (default average)
      cond C                  largest condition number of a grain's estimator
      cond/broken C           the same for a grain with broken bonds (default 25)
+     slivers yes|no          symmetric form: add the lattice's energy of the slivers
+                             between surface (and cracked) grains' nuclei and their free
+                             faces (default no)
+     check error|warn|no     symmetric form: the stiffness check at the first run
+     check/iterations N      its Lanczos iterations (default 60)
 ------------------------------------------------------------------------- */
 
 FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), E_R(0.0), fmode(FORCE_AVERAGE),
-    condmax(1e8), condbroken(25.0), check_mode(-1), check_iter(60), check_done(0),
+    condmax(1e8), condbroken(25.0), slivers(-1), check_mode(-1), check_iter(60), check_done(0),
     check_ratio(0.0), check_dtc(0.0),
     nmax(0), acc(nullptr), accm(nullptr), minv(nullptr), stale(nullptr), wb_init(0), ereleased(0.0),
     nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
-    sf(nullptr), gl(nullptr), ts(nullptr), wbuf(nullptr), comm_stage(0),
+    sf(nullptr), gl(nullptr), ts(nullptr), tsc(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
     nuc_natoms(-1), nuc_ncalls(-1), avec(nullptr), bond(nullptr)
@@ -151,6 +161,10 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
       condbroken = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(condbroken > 1.0)) error->all(FLERR, "Fix fictitious-stress cond/broken must be > 1");
       iarg += 2;
+    } else if (strcmp(arg[iarg], "slivers") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress slivers", error);
+      slivers = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "check") == 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "fix fictitious-stress check", error);
       if (strcmp(arg[iarg + 1], "error") == 0)
@@ -173,6 +187,10 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     } else
       error->all(FLERR, "Unknown fix fictitious-stress keyword {}", arg[iarg]);
   }
+  if (slivers > 0 && fmode != FORCE_SYMMETRIC)
+    error->all(FLERR, "Fix fictitious-stress slivers needs force symmetric: the other force "
+               "forms act on the bonds alone, over the volume the lattice counts");
+  if (slivers < 0) slivers = 0;
   // the stiffness check is on by default for the symmetric form, whose stability it decides
   if (check_mode < 0) check_mode = fmode == FORCE_SYMMETRIC ? CHECK_ERROR : CHECK_NO;
   if (check_mode != CHECK_NO && fmode != FORCE_SYMMETRIC)
@@ -192,7 +210,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
-  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 6 : 6);
+  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 9 + 6 : 6);
   comm_reverse = fmode == FORCE_SYMMETRIC ? nacc : NACCM;    // stage 5 (M, C) the widest
   // the least-squares forms keep each grain's M^-1 with the grain, the symmetric form the
   // count of broken bonds its weights were made with
@@ -219,6 +237,7 @@ FixFictitiousStress::~FixFictitiousStress()
   memory->destroy(sf);
   memory->destroy(gl);
   memory->destroy(ts);
+  memory->destroy(tsc);
   memory->destroy(wbuf);
   memory->destroy(facets);
 }
@@ -268,14 +287,14 @@ void FixFictitiousStress::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix fictitious-stress cannot be used with run_style respa; use "
                "run_style verlet");
-  if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on &&
+  if (comm->me == 0 && fmode == FORCE_SYMMETRIC && bond->fracture_on && !slivers &&
       E_R > ti_min_eigenvalue(C))
     error->warning(FLERR, "Fix fictitious-stress force symmetric with breakable bonds and "
                    "E_R = {:.4g} above the smallest eigenvalue {:.4g} of the TI stiffness: "
                    "C - E_R I is then negative for some strains, and around broken facets, "
                    "where the lattice no longer holds it, the grains' energy is indefinite "
                    "(Asan gneiss UCS at beta = 0: 88 MPa at E_R = E2 against 153 MPa at "
-                   "E_R = 34 GPa). Use E_R <= {:.4g} for fracture",
+                   "E_R = 34 GPa). Use slivers yes (162 MPa at E_R = E2), or E_R <= {:.4g}",
                    E_R, ti_min_eigenvalue(C), ti_min_eigenvalue(C));
   if (comm->me == 0 && fmode == FORCE_SYMMETRIC) {
     // the total stiffness is lattice (E_R) + fictitious (C - E_R I): positive definite if
@@ -320,13 +339,17 @@ void FixFictitiousStress::grow()
     memory->destroy(sf);
     memory->destroy(gl);
     memory->destroy(ts);
+    memory->destroy(tsc);
     memory->destroy(stale);
     memory->create(acc, nmax, nacc, "fictitious-stress:acc");
-    if (fmode != FORCE_SYMMETRIC) memory->create(accm, nmax, NACCM, "fictitious-stress:accm");
+    // (symmetric form with slivers: the old least-squares sums at a re-solve)
+    if (fmode != FORCE_SYMMETRIC || slivers)
+      memory->create(accm, nmax, NACCM, "fictitious-stress:accm");
     memory->create(stale, nmax, "fictitious-stress:stale");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
     if (fmode == FORCE_SYMMETRIC) memory->create(ts, nmax, NTS, "fictitious-stress:ts");
+    if (fmode == FORCE_SYMMETRIC && slivers) memory->create(tsc, nmax, 9, "fictitious-stress:tsc");
   }
 }
 
@@ -412,7 +435,13 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
       // the records' weights were made with no broken bond or (restart) are the re-solved
       // ones of the present damage: a grain with broken bonds is re-solved at its first
       // step, to the same weights
-      for (int i = 0; i < atom->nlocal; i++) minv[i][MI_WBROKEN] = 0.0;
+      for (int i = 0; i < atom->nlocal; i++) {
+        minv[i][MI_WBROKEN] = 0.0;
+        // the sliver tensor of the surface faces (a grain with broken bonds gets that of
+        // its broken facets too when it is re-solved, at its first step)
+        const LDEM::Mat3 S = LDEM::surface_tensor(avec->shape[i].poly, avec->shape[i].h);
+        set_surface(i, S.data());
+      }
       wb_init = 1;
     }
     setup_weights();
@@ -1055,6 +1084,8 @@ void FixFictitiousStress::setup_weights(int after_rupture)
     in.cond_max = blist[i].empty() ? condmax : MIN(condmax, condbroken);
     W[i] = estimator_weights(sh.poly, sh.h, in);
     minv[i][MI_WBROKEN] = (double) blist[i].size();
+    const LDEM::Mat3 S = W[i].ok ? W[i].surface : LDEM::Mat3::Zero();
+    set_surface(i, S.data());
     nfmax = MAX(nfmax, nf);
     if (!(atom->mask[i] & groupbit)) continue;
     st[0]++;
@@ -1142,9 +1173,14 @@ void FixFictitiousStress::resolve_after_ruptures()
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
 
-  // the energies under the old weights: pass 1 over every bond, broken or not
+  // the energies under the old weights: pass 1 over every bond, broken or not; with
+  // slivers, also the least-squares sums T, M of the old energy function's bonds (those
+  // with weights at their end: a facet cut by an earlier re-solve has none), in accm
   for (int i = 0; i < nall; i++)
     for (int k = SYM_S; k < SYM_S + 9; k++) acc[i][k] = 0.0;
+  if (slivers)
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k < NACCM; k++) accm[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
@@ -1158,10 +1194,25 @@ void FixFictitiousStress::resolve_after_ruptures()
     lsq::sym::lab_bond(rec, nla, x[a], x[b], rot[a], rot[b],
                        (newton || a < nlocal) ? acc[a] + SYM_S : nullptr,
                        (newton || b < nlocal) ? acc[b] + SYM_S : nullptr, row);
+    if (slivers) {
+      auto weighted = [&](int base) {
+        return rec[base] != 0.0 || rec[base + 1] != 0.0 || rec[base + 2] != 0.0;
+      };
+      double *ta = (newton || a < nlocal) && weighted(REC_GA) ? accm[a] : nullptr;
+      double *tb = (newton || b < nlocal) && weighted(REC_GB) ? accm[b] : nullptr;
+      if (ta || tb) {
+        lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], nullptr, ta, tb);
+        lsq::tally_bond_m(rec, ta ? ta + 9 : nullptr, tb ? tb + 9 : nullptr);
+      }
+    }
   }
   if (newton) {
     comm_stage = 4;
     comm->reverse_comm(this);
+    if (slivers) {
+      comm_stage = 5;
+      comm->reverse_comm(this);    // the old least-squares sums (accm, 18 values)
+    }
   }
   comm_stage = 6;
   comm->forward_comm(this);    // the stale flags of the ghosts
@@ -1190,8 +1241,71 @@ void FixFictitiousStress::resolve_after_ruptures()
     solved[i] = 1;
     double e[9], sl[9];
     wold[i] = shared_stress(i, acc[i] + SYM_S, rot[i], e, sl);
+    // slivers yes: the old sliver energy (the slivers and bonds of the old weights)
+    double wc;
+    if (minv[i][MI_QON] != 0.0 && sliver_energy(i, accm[i], accm[i] + 9, rot[i], nullptr, wc))
+      wold[i] += wc;
   }
   setup_weights(1);
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form: a grain's sliver tensor S (3x3) into minv (zero without
+   slivers)
+------------------------------------------------------------------------- */
+
+void FixFictitiousStress::set_surface(int i, const double *S)
+{
+  double *Mi = minv[i];
+  const double v[6] = {S[0], S[4], S[8], S[1], S[2], S[5]};
+  bool on = false;
+  for (double x : v) on = on || x != 0.0;
+  on = on && slivers;
+  for (int k = 0; k < 6; k++) Mi[MI_Q + k] = on ? v[k] : 0.0;
+  Mi[MI_QON] = on ? 1.0 : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, slivers yes: the lattice's energy missing from grain i's
+   slivers (its volume tensor beyond the bonds, S in minv), W_c = 1/2 E_R
+   tr(e e S) with e the grain's least-squares strain from the sums TL, ML
+   (LDEM::lsq layout, lab-frame T), the strain its estimator's one-sided
+   faces extrapolate with.  Its forces go through the least-squares
+   vectors: Tc (if not null) = s_c R V M^-1 R^T with s_c = E_R sym(e S) / V.
+   False (and no term) where M is not invertible within cond.
+   doc/fictitious_stress.md 7, "At the specimen's faces".
+------------------------------------------------------------------------- */
+
+bool FixFictitiousStress::sliver_energy(int i, const double *TL, const double *ML,
+                                        const double *R, double *Tc, double &wc) const
+{
+  double Mi[9];
+  wc = 0.0;
+  if (!lsq_inverse(ML, condmax, Mi)) return false;
+  const double V = avec->volume[i];
+  const double *Q = minv[i] + MI_Q;
+  const double Sb[9] = {Q[0], Q[3], Q[4], Q[3], Q[1], Q[5], Q[4], Q[5], Q[2]};
+  double SL[9], G[9], e[9], es[9], sc[9];
+  lsq::body_sums(TL, R, SL);
+  lsq_strain(SL, Mi, G, e);
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      es[3 * p + q] = e[3 * p] * Sb[q] + e[3 * p + 1] * Sb[3 + q] + e[3 * p + 2] * Sb[6 + q];
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++) {
+      sc[3 * p + q] = 0.5 * E_R / V * (es[3 * p + q] + es[3 * q + p]);
+      wc += 0.5 * V * e[3 * p + q] * sc[3 * p + q];
+    }
+  if (Tc) {
+    double scl[9], VMi[9], ml[9];
+    rbsn::rotate_tensor(R, sc, scl);
+    for (int k = 0; k < 9; k++) VMi[k] = V * Mi[k];
+    rbsn::rotate_tensor(R, VMi, ml);
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        Tc[3 * p + q] = scl[3 * p] * ml[q] + scl[3 * p + 1] * ml[3 + q] + scl[3 * p + 2] * ml[6 + q];
+  }
+  return true;
 }
 
 /* ----------------------------------------------------------------------
@@ -1314,7 +1428,8 @@ void FixFictitiousStress::compute_symmetric()
   // ts[][TS_MODE], forwarded so that ghost ends are summed too)
   int ndamaged = 0;
   for (int i = 0; i < nlocal; i++) {
-    const int dmg = (mask[i] & groupbit) && acc[i][SYM_BAD] > 0.0;
+    // damaged grains, and (slivers yes) the grains with slivers, for their sliver term
+    const int dmg = (mask[i] & groupbit) && (acc[i][SYM_BAD] > 0.0 || minv[i][MI_QON] != 0.0);
     ts[i][TS_MODE] = dmg ? 1.0 : 0.0;
     ndamaged += dmg;
   }
@@ -1376,14 +1491,23 @@ void FixFictitiousStress::compute_symmetric()
       rbsn::rotate_tensor(R, s, sl);
       wi = 0.0;
       for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
-    } else
+    } else {
       wi = shared_stress(i, A + SYM_SG, R, e, sl);
+      double wc;
+      if (minv[i][MI_QON] != 0.0) {
+        // slivers yes: the lattice's energy of the grain's slivers (sliver_energy)
+        if (sliver_energy(i, A + SYM_S, A + SYM_S + 9, R, tsc[i], wc)) {
+          wi += wc;
+          est = EST_SURF;
+        }
+      }
+    }
     elocal += wi;
     if (resolved && solved[i]) erel -= wi;
     // the fictitious stress in the lab frame (sf: the facet tractions of the rupture
     // check), and T = sigma (lab), or sigma R V M^-1 R^T for least squares
     to_voigt(sl, sf[i]);
-    if (est == EST_SHARED) {
+    if (est == EST_SHARED || est == EST_SURF) {
       for (int k = 0; k < 9; k++) T[k] = sl[k];
     } else {
       double VMi[9], ml[9];
@@ -1425,16 +1549,28 @@ inline void FixFictitiousStress::symmetric_pair(int n, int a, int b, double *F1,
     for (int k = 0; k < 3; k++) F[k] = T[3 * k] * gl[0] + T[3 * k + 1] * gl[1] + T[3 * k + 2] * gl[2];
   };
   // A's weight vector: its shared weights, or w d0 = A n for least squares
-  if (Ta[TS_MODE] == EST_SHARED)
+  if (Ta[TS_MODE] == EST_SHARED || Ta[TS_MODE] == EST_SURF)
     for (int k = 0; k < 3; k++) gb[k] = rec[REC_GA + k];
   else
     for (int k = 0; k < 3; k++) gb[k] = rec[REC_AREA] * rec[REC_N + k];
   one(Ta, rot[a], F1);
-  if (Tb[TS_MODE] == EST_SHARED)
+  if (Ta[TS_MODE] == EST_SURF) {
+    double Fc[3];
+    for (int k = 0; k < 3; k++) gb[k] = rec[REC_AREA] * rec[REC_N + k];
+    one(tsc[a], rot[a], Fc);
+    for (int k = 0; k < 3; k++) F1[k] += Fc[k];
+  }
+  if (Tb[TS_MODE] == EST_SHARED || Tb[TS_MODE] == EST_SURF)
     for (int k = 0; k < 3; k++) gb[k] = rec[REC_GB + k];
   else
     for (int k = 0; k < 3; k++) gb[k] = -rec[REC_AREA] * rec[REC_NB + k];
   one(Tb, rot[b], F2);
+  if (Tb[TS_MODE] == EST_SURF) {
+    double Fc[3];
+    for (int k = 0; k < 3; k++) gb[k] = -rec[REC_AREA] * rec[REC_NB + k];
+    one(tsc[b], rot[b], Fc);
+    for (int k = 0; k < 3; k++) F2[k] += Fc[k];
+  }
   rbsn::matvec(rot[a], rec + REC_PA, NA);
   rbsn::matvec(rot[b], rec + REC_PB, NB);
   for (int k = 0; k < 3; k++) {
@@ -1500,8 +1636,21 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     for (int k = 0; k < 3; k++) {
       F1[k] = Ta[3 * k] * gA[0] + Ta[3 * k + 1] * gA[1] + Ta[3 * k + 2] * gA[2];
       F2[k] = Tb[3 * k] * gB[0] + Tb[3 * k + 1] * gB[1] + Tb[3 * k + 2] * gB[2];
-      F[k] = F1[k] - F2[k];    // on A
     }
+    // a surface grain's surface term, through its least-squares vector A n
+    if (Ta[TS_MODE] == EST_SURF) {
+      const double *Tc = tsc[a], area = bondstore[n][REC_AREA];
+      const double w[3] = {area * r[BOND_N], area * r[BOND_N + 1], area * r[BOND_N + 2]};
+      for (int k = 0; k < 3; k++) F1[k] += Tc[3 * k] * w[0] + Tc[3 * k + 1] * w[1] + Tc[3 * k + 2] * w[2];
+    }
+    if (Tb[TS_MODE] == EST_SURF) {
+      const double *rec = bondstore[n], *Tc = tsc[b];
+      double w[3];
+      rbsn::matvec(rot[b], rec + REC_NB, w);
+      for (int k = 0; k < 3; k++) w[k] *= -rec[REC_AREA];
+      for (int k = 0; k < 3; k++) F2[k] += Tc[3 * k] * w[0] + Tc[3 * k + 1] * w[1] + Tc[3 * k + 2] * w[2];
+    }
+    for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
     // rupture on the total facet force, with the facet's share of the fictitious stress
     // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation).
     // A facet that fails keeps its forces of this step, springs and fictitious: this
@@ -1834,6 +1983,9 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = 0; i < n; i++)
       for (int k = 0; k < NTS; k++) buf[m++] = ts[list[i]][k];
+    if (tsc)
+      for (int i = 0; i < n; i++)
+        for (int k = 0; k < 9; k++) buf[m++] = tsc[list[i]][k];
     if (fwd_sigma)
       for (int i = 0; i < n; i++)
         for (int k = 0; k < 6; k++) buf[m++] = sf[list[i]][k];
@@ -1879,6 +2031,9 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = first; i < first + n; i++)
       for (int k = 0; k < NTS; k++) ts[i][k] = buf[m++];
+    if (tsc)
+      for (int i = first; i < first + n; i++)
+        for (int k = 0; k < 9; k++) tsc[i][k] = buf[m++];
     if (fwd_sigma)
       for (int i = first; i < first + n; i++)
         for (int k = 0; k < 6; k++) sf[i][k] = buf[m++];
@@ -1957,7 +2112,8 @@ double FixFictitiousStress::memory_usage()
 {
   return (double) nmax *
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
-       (fmode != FORCE_SYMMETRIC ? NMI + 1 + NACCM : 0)) *
+       NMI + (fmode != FORCE_SYMMETRIC ? 1 : 0) + (fmode != FORCE_SYMMETRIC || slivers ? NACCM : 0) +
+       (tsc ? 9 : 0)) *
       sizeof(double) +
       (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET) *
       sizeof(double);

@@ -90,6 +90,7 @@ class FixFictitiousStress : public Fix {
   int fmode;          // FORCE_SYMMETRIC, FORCE_AVERAGE, FORCE_LEVER or FORCE_COMPACT
   double condmax;     // grains with a worse-conditioned estimator get no fictitious stress
   double condbroken;  // the same for grains with broken bonds
+  int slivers;        // symmetric form: add the lattice's energy of the grains' slivers
   int check_mode;     // stiffness check at the first run: CHECK_NO, CHECK_WARN, CHECK_ERROR
   int check_iter;     // its Lanczos iterations
   int check_done;
@@ -121,6 +122,8 @@ class FixFictitiousStress : public Fix {
                       // 1 if the grain has an estimate (13 values)
   double **ts;        // per grain (symmetric form): T (9, lab, row-major) and the estimator
                       // used (1: shared weights, 2: least squares, 0: none)
+  double **tsc;       // per grain (symmetric form, slivers yes): the T of the sliver term
+                      // (lab, row-major), read where ts's mode is EST_SURF
   double **wbuf;      // per grain, while the weights are handed to the bond records
   int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
                       // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
@@ -162,6 +165,9 @@ class FixFictitiousStress : public Fix {
   void symmetric_pass1();
   void resolve_after_ruptures();
   double shared_stress(int i, const double *SG, const double *R, double *e, double *sl) const;
+  void set_surface(int i, const double *S);    // 3x3, symmetric
+  bool sliver_energy(int i, const double *TL, const double *ML, const double *R, double *Tc,
+                     double &wc) const;
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
   void tally_symmetric(double **S);

@@ -14,6 +14,21 @@
 
 using namespace LDEM;
 
+Mat3 LDEM::surface_tensor(const ConvexPolyhedron &poly, const std::vector<double> &h,
+                          const std::vector<char> *cut)
+{
+  Mat3 S = Mat3::Zero();
+  const int nf = (int) poly.faces.size();
+  if (nf == 0 || (int) h.size() != nf || (cut && (int) cut->size() != nf)) return S;
+  const Vec3 P = nucleus_from_faces(poly, h);
+  for (int f = 0; f < nf; f++) {
+    if (poly.faces[f].tag > 0 && h[f] > 0.0 && !(cut && (*cut)[f])) continue;
+    const FacetProperties fp = poly.facet(f);
+    S += fp.area * (fp.centroid - P) * fp.normal.transpose();
+  }
+  return 0.5 * (S + S.transpose());
+}
+
 EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std::vector<double> &h,
                                          double ring_tol)
 {
@@ -153,6 +168,7 @@ EstimatorWeights LDEM::estimator_weights(const ConvexPolyhedron &poly, const std
   for (int f = 0; f < nf; f++)
     if (interior(f)) S += d[f] * W.g[f].transpose();
   W.residual = (S - V * Mat3::Identity()).cwiseAbs().maxCoeff() / V;
+  W.surface = surface_tensor(poly, h, in.cut);
   W.ok = true;
   return W;
 }

@@ -32,7 +32,11 @@
    the ring then depends on both grains' broken facets, so i and k still
    compute the same interpolation of their shared facet, and uniform stress
    stays an equilibrium of every grain more than two layers from a crack or
-   the surface.  LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
+   the surface.
+
+   surface_tensor: the volume no spring spans (the fix's 'surface lattice':
+   the fictitious energy of a surface grain counts the lattice's volume).
+   LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
 ------------------------------------------------------------------------- */
 
 #ifndef LDEM_ESTIMATOR_H
@@ -52,6 +56,8 @@ struct EstimatorWeights {
   int one_sided = 0;      // interior facets interpolated from the grain's own gradient
   double residual = 0.0;  // max |sum_j d_ij (x) g_ij - V I| / V (round-off for a closed cell)
   double volume = 0.0;    // volume of the polyhedron
+  // the grain's volume tensor beyond its bonds (surface_tensor, with the same cut faces)
+  Mat3 surface = Mat3::Zero();
   bool ok = false;        // false: the interior faces do not span 3D (no estimate)
   // with EstimatorInput::psi: per face, the interpolation of u at its centroid as
   // (neighbour ID, weight) pairs, ID 0 for the grain itself, and whether it is the
@@ -78,6 +84,15 @@ struct EstimatorInput {
   double delta_max = 5.0;
   bool psi = false;          // fill EstimatorWeights::psi
 };
+
+/* The part of a grain's volume tensor V I = sum_f A_f (c_f - P) (x) n_f (P the
+   nucleus; divergence theorem) that lies beyond its bonds: the same sum, symmetrized,
+   over the faces with no intact bond (surface faces; with cut, the broken facets too).
+   A bond's springs span the two nuclei, so under a uniform strain the lattice counts
+   V I minus this per grain: the slivers between the surface nuclei and the surface carry
+   no spring.  Zero for a grain whose faces are all intact bonds. */
+Mat3 surface_tensor(const ConvexPolyhedron &poly, const std::vector<double> &h,
+                    const std::vector<char> *cut = nullptr);
 
 /* Weights of one grain from its polyhedron (body frame, faces tagged with
    the neighbour ID, <= 0 on the surface) and the nucleus distances h

@@ -249,6 +249,12 @@ def face_patch_residuals(tmp_path, data, grains, force):
     f = lmp.numpy.extract_atom("f")[:n].copy()
     s = lmp.numpy.extract_compute("gs", 1, 2)[:n].copy()
     lmp.close()
+    return face_residuals(grains, sig, ids, f, s)
+
+
+def face_residuals(grains, sig, ids, f, s):
+    """The measures of face_patch_residuals from the forces f and grain stresses s."""
+    n = len(ids)
     surf = {g for g in grains.ids if any(t <= 0 for t, _, _ in grains.faces[grains.index[g]])}
     near = surf | {g for g in grains.ids
                    if any(t in surf for t, _, _ in grains.faces[grains.index[g]] if t > 0)}
@@ -278,7 +284,8 @@ def face_patch_residuals(tmp_path, data, grains, force):
             len(res))
 
 
-@pytest.mark.parametrize("force", ["average", "compact", "lever", "symmetric"])
+@pytest.mark.parametrize("force", ["average", "compact", "lever", "symmetric",
+                                   "symmetric slivers yes"])
 def test_patch_test_with_face_tractions(box, tmp_path, force):
     """The patch test at the faces: a uniform stress, with its face tractions applied to the
     surface grains as forces.  The facet-force forms leave every grain in equilibrium,
@@ -298,6 +305,15 @@ def test_patch_test_with_face_tractions(box, tmp_path, force):
     assert checked > 400
     if force == "symmetric":
         assert 0.05 < rms < 0.2 and worst < 0.6 and rms_free < 0.16 and es < 0.15
+    elif force == "symmetric slivers yes":
+        # the lattice's energy of the slivers restored (with the grains' least-squares
+        # strain): at the free faces the strain part of the defect cancels (measured
+        # 2026-12-21: RMS 0.038 there, against 0.125 without; surface-grain stresses
+        # within 3.2 %, against 11 %); at the loaded faces the tractions reach the grains'
+        # neighbours through it, and the residual grows there (RMS 0.42 over all faces,
+        # at most 1.4 bond forces, against 0.16 and 0.47 without)
+        assert rms_free < 0.06 and es < 0.05
+        assert rms > 0.2
     else:
         assert worst < 1e-9
         assert es < 1e-4
@@ -326,6 +342,8 @@ def test_bad_constants(box, tmp_path, consts, message):
     ("force symmetric check maybe", r"check must be 'error', 'warn' or 'no', not maybe"),
     ("force symmetric check/iterations 2", r"check/iterations must be between 4 and 10000"),
     ("check error", r"check needs force symmetric"),
+    ("slivers yes", r"slivers needs force symmetric"),
+    ("force symmetric slivers maybe", r"[Bb]oolean"),
 ])
 def test_bad_keywords(box, tmp_path, extra, message):
     import re

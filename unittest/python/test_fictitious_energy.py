@@ -181,7 +181,7 @@ def test_indefinite_stiffness_warning(box, tmp_path):
     assert "E1 1e+10 E2 1e+11 G12 5e+09" in res.output, res.output[-1500:]
 
 
-def rupture_run(work, data, nprocs=1):
+def rupture_run(work, data, nprocs=1, extra=""):
     """Asan gneiss at E_R = 34 GPa (below the smallest eigenvalue 34.2 GPa of C), bonds of
     tensile strength 1 MPa, frictionless contacts: random velocities break about 15 bonds in
     the first 1000 undamped steps; then no bond can break (strengths 1e20) for 2000 more.
@@ -191,7 +191,7 @@ def rupture_run(work, data, nprocs=1):
     script = HEAD + READ_DATA.format(file=str(data)) + f"""
 bond_style rbsn/aniso
 bond_coeff * 34e9 sigma_t 1e6 c 1e9 phi 30 kc 1e8 phi_r 0
-fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force symmetric
+fix fs all fictitious-stress {m['E1']} {m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force symmetric {extra}
 compute dt all grain/timestep
 compute fr all rbsn/fracture
 compute pw all property/atom omegax omegay omegaz angmomx angmomy angmomz
@@ -258,3 +258,34 @@ def test_symmetric_after_ruptures(box, tmp_path):
     assert rows2.shape == rows1.shape and np.all(rows2[:, 1] == rows1[:, 1])
     assert np.all(rows2[:, 6] == rows1[:, 6])
     assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-9, atol=1e-12 * rows1[0, 4])
+
+
+def test_symmetric_after_ruptures_with_slivers(box, tmp_path):
+    """The same with 'slivers yes': the lattice's energy of the slivers, which ruptures add
+    to (a cut facet is a face of both grains), is part of the energy function, and a
+    re-solve's change of it is part of the released fictitious energy (the old sliver
+    energy from the old bonds' least-squares sums).  Measured 2026-12-21: 11 ruptures, 118
+    re-solves, trend of total + released 8.5e-5 (fluctuation 1.7e-4 over this window;
+    3e-5 over 6000 steps after the ruptures), the total alone falls by 6e-3; 2 ranks the
+    same ruptures and re-solves, energies to 3e-9 (chaos amplifies the summation order's
+    round-off over 3000 steps)."""
+    d, data = box
+    r1, rows1 = rupture_run(tmp_path, data, extra="slivers yes")
+    assert r1.returncode == 0, r1.output[-2000:]
+    broken, resolved = rows1[-1, 1], rows1[-1, 6]
+    print(f"ruptures {broken:g}, grain re-solves {resolved:g}, released: springs "
+          f"{rows1[-1, 7]:.3g} J, fictitious {rows1[-1, 5]:.3g} J")
+    assert broken >= 5 and resolved >= 5 * broken and rows1[-1, 5] > 0
+    keep = rows1[:, 0] >= 100
+    st, etot = rows1[keep, 0], rows1[keep, 4]
+    bal = etot + rows1[keep, 5] + rows1[keep, 7]
+    dt_tot, dt_bal = trend(st, etot), trend(st, bal)
+    print(f"trend: total {dt_tot:.2e}, total + released {dt_bal:.2e} "
+          f"(fluctuation {np.std(bal) / bal.mean():.2e})")
+    assert dt_tot > 3e-3
+    assert dt_bal < 1.5e-4, dt_bal
+    r2, rows2 = rupture_run(tmp_path, data, nprocs=2, extra="slivers yes")
+    assert r2.returncode == 0, r2.output[-2000:]
+    assert rows2.shape == rows1.shape and np.all(rows2[:, 1] == rows1[:, 1])
+    assert np.all(rows2[:, 6] == rows1[:, 6])
+    assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-8, atol=1e-12 * rows1[0, 4])

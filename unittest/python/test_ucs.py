@@ -136,3 +136,22 @@ def test_bad_vfast_stops_with_a_message(tmp_path, vfast):
                           cwd=tmp_path, capture_output=True, text=True, env=env, timeout=60)
     assert proc.returncode != 0
     assert "vfast must be at least 1" in proc.stdout and f"not {vfast}" in proc.stdout
+
+
+def test_symmetric_form_with_slivers_keeps_the_strength(tmp_path):
+    """Fracture with the energy-conserving form (beta = 0, no splitting, E_R = 34 GPa, at
+    most the smallest eigenvalue of C as that form needs).  Without slivers a cracked
+    grain's slivers (between its nucleus and the crack face) keep only C - E_R I, and the
+    peak falls 11 % below the averaged form's (152.8 against 172.4 MPa, 2026-12-21);
+    'slivers yes' gives them the lattice's E_R back: 173.5 MPa, and the modulus within
+    0.02 % of the TI value (54.00 GPa without, 54.41 with, 54.40 in theory; the slivers of
+    the cylinder's free mantle)."""
+    common = ("--beta", 0, "--jobs", 1, "--var", "split", 0, "--var", "E_R", "34e9")
+    avg = drive(tmp_path / "average", *common)[0]
+    sym = drive(tmp_path / "symmetric", *common, "--var", "fsform", "symmetric")[0]
+    sl = drive(tmp_path / "slivers", *common, "--var", "fsform", "symmetric slivers yes")[0]
+    print(f"UCS: average {avg['UCS'] / 1e6:.1f}, symmetric {sym['UCS'] / 1e6:.1f}, with "
+          f"slivers {sl['UCS'] / 1e6:.1f} MPa; E with slivers {sl['E'] / 1e9:.2f} GPa")
+    assert sym["UCS"] < 0.95 * avg["UCS"]
+    assert sl["UCS"] == pytest.approx(avg["UCS"], rel=0.03)
+    assert sl["E"] == pytest.approx(run_ucs.E_theory(0), rel=0.003)
