@@ -435,11 +435,28 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
       // the records' weights were made with no broken bond or (restart) are the re-solved
       // ones of the present damage: a grain with broken bonds is re-solved at its first
       // step, to the same weights
+      // slivers: the sliver tensors of the present damage (a restart or data file with
+      // broken bonds: the broken facets are faces without a bond, as at the re-solve of
+      // the first step, which then releases no sliver energy)
+      int damaged = 0;
+      if (slivers) {
+        double **bondstore = bond->history()->bondstore;
+        int mine = 0;
+        for (int n = 0; n < neighbor->nbondlist && !mine; n++)
+          if (neighbor->bondlist[n][2] > 0 && bondstore[n][REC_STATE] != BOND_INTACT) mine = 1;
+        MPI_Allreduce(&mine, &damaged, 1, MPI_INT, MPI_MAX, world);
+        if (damaged) broken_lists();
+      }
+      std::vector<char> cut;
       for (int i = 0; i < atom->nlocal; i++) {
         minv[i][MI_WBROKEN] = 0.0;
-        // the sliver tensor of the surface faces (a grain with broken bonds gets that of
-        // its broken facets too when it is re-solved, at its first step)
-        const LDEM::Mat3 S = LDEM::surface_tensor(avec->shape[i].poly, avec->shape[i].h);
+        const auto &sh = avec->shape[i];
+        cut.assign(sh.poly.faces.size(), 0);
+        if (damaged)
+          for (std::size_t f = 0; f < cut.size(); f++)
+            for (tagint t : blist[i])
+              if (sh.poly.faces[f].tag > 0 && t == sh.poly.faces[f].tag) cut[f] = 1;
+        const LDEM::Mat3 S = LDEM::surface_tensor(sh.poly, sh.h, &cut);
         set_surface(i, S.data());
       }
       wb_init = 1;

@@ -4,9 +4,9 @@ half-way, and through write_data + read_data half-way; and on 1 and 2 ranks with
 grains re-sorted in memory every third step (Hilbert order and LAMMPS' bins), or once,
 at the setup of the second half (from the data file's order to Hilbert order).
 
-Five scenes on the same 150-grain Voronoi specimen, stretched and sheared by an initial
+Six scenes on the same 150-grain Voronoi specimen, stretched and sheared by an initial
 velocity field: plain springs (elastic), springs + fix fictitious-stress in each force
-form (average, symmetric), breakable bonds with frictional facet contacts and pair
+form (average, symmetric, symmetric with slivers), breakable bonds with frictional facet contacts and pair
 contacts (fracture), and the same with fix cleavage-split (splitting).
 
 What must hold, against the 1-rank, newton-on, uninterrupted run:
@@ -44,6 +44,10 @@ SCENES = {
     "fictitious": dict(bond=f"bond_coeff * {E_R}", fixes=TI + "\n", pair="", rate=40.0),
     "symmetric": dict(bond=f"bond_coeff * {E_R}", fixes=TI + " force symmetric\n", pair="",
                       rate=40.0),
+    # the sliver term: per-grain sliver tensors that move with the grains and are made
+    # again after a restart or read_data, its force matrix forwarded to the ghosts
+    "slivers": dict(bond=f"bond_coeff * {E_R}", fixes=TI + " force symmetric slivers yes\n",
+                    pair="", rate=40.0),
     "fracture": dict(bond=f"bond_coeff * {E_R} {BREAK}", fixes=TI + "\n", pair=PAIR,
                      rate=150.0),
     "split": dict(bond=f"bond_coeff * {E_R} {BREAK}",
@@ -192,7 +196,7 @@ def test_matrix(specimen, workdir, scene, nprocs, newton, mode):
             assert atoms > n0 and bonds > nb0
     a, b = ref["dump"], got["dump"]
     lr, lg = ref["thermo"][2 * STEPS], got["thermo"][2 * STEPS]
-    if scene in ("elastic", "fictitious", "symmetric"):
+    if scene in ("elastic", "fictitious", "symmetric", "slivers"):
         np.testing.assert_array_equal(a[:, 0], b[:, 0])
         for name, cols in (("velocity", slice(4, 7)), ("force", slice(7, 10)),
                            ("torque", slice(10, 13))):
