@@ -228,6 +228,21 @@ def trend(steps, e):
     return abs(slope) * (steps[-1] - steps[0]) / e.mean()
 
 
+def rupture_balance(rows):
+    """Ruptures, re-solves and the energy balance of a rupture_run: prints them and returns
+    (ruptures, re-solves, trend of the total, trend of total + released energy)."""
+    broken, resolved = rows[-1, 1], rows[-1, 6]
+    print(f"ruptures {broken:g}, grain re-solves {resolved:g}, released: springs "
+          f"{rows[-1, 7]:.3g} J, fictitious {rows[-1, 5]:.3g} J")
+    keep = rows[:, 0] >= 100    # Verlet's offset from the all-kinetic start has settled
+    st, etot = rows[keep, 0], rows[keep, 4]
+    bal = etot + rows[keep, 5] + rows[keep, 7]
+    dt_tot, dt_bal = trend(st, etot), trend(st, bal)
+    print(f"trend: total {dt_tot:.2e}, total + released {dt_bal:.2e} "
+          f"(fluctuation {np.std(bal) / bal.mean():.2e})")
+    return broken, resolved, dt_tot, dt_bal
+
+
 def test_symmetric_after_ruptures(box, tmp_path):
     """Ruptures re-solve the weights of the cracked grains and their neighbours (broken
     facets as surface faces).  The energy balance closes across ruptures: kinetic +
@@ -239,16 +254,8 @@ def test_symmetric_after_ruptures(box, tmp_path):
     d, data = box
     r1, rows1 = rupture_run(tmp_path, data)
     assert r1.returncode == 0, r1.output[-2000:]
-    broken, resolved = rows1[-1, 1], rows1[-1, 6]
-    print(f"ruptures {broken:g}, grain re-solves {resolved:g}, released: springs "
-          f"{rows1[-1, 7]:.3g} J, fictitious {rows1[-1, 5]:.3g} J")
+    broken, resolved, dt_tot, dt_bal = rupture_balance(rows1)
     assert broken >= 5 and resolved >= 5 * broken
-    keep = rows1[:, 0] >= 100    # Verlet's offset from the all-kinetic start has settled
-    st, etot = rows1[keep, 0], rows1[keep, 4]
-    bal = etot + rows1[keep, 5] + rows1[keep, 7]
-    dt_tot, dt_bal = trend(st, etot), trend(st, bal)
-    print(f"trend: total {dt_tot:.2e}, total + released {dt_bal:.2e} "
-          f"(fluctuation {np.std(bal) / bal.mean():.2e})")
     assert dt_tot > 3e-3
     assert dt_bal < 1e-4, dt_bal
     after = rows1[rows1[:, 0] >= 1100]
@@ -272,16 +279,8 @@ def test_symmetric_after_ruptures_with_slivers(box, tmp_path):
     d, data = box
     r1, rows1 = rupture_run(tmp_path, data, extra="slivers yes")
     assert r1.returncode == 0, r1.output[-2000:]
-    broken, resolved = rows1[-1, 1], rows1[-1, 6]
-    print(f"ruptures {broken:g}, grain re-solves {resolved:g}, released: springs "
-          f"{rows1[-1, 7]:.3g} J, fictitious {rows1[-1, 5]:.3g} J")
+    broken, resolved, dt_tot, dt_bal = rupture_balance(rows1)
     assert broken >= 5 and resolved >= 5 * broken and rows1[-1, 5] > 0
-    keep = rows1[:, 0] >= 100
-    st, etot = rows1[keep, 0], rows1[keep, 4]
-    bal = etot + rows1[keep, 5] + rows1[keep, 7]
-    dt_tot, dt_bal = trend(st, etot), trend(st, bal)
-    print(f"trend: total {dt_tot:.2e}, total + released {dt_bal:.2e} "
-          f"(fluctuation {np.std(bal) / bal.mean():.2e})")
     assert dt_tot > 3e-3
     assert dt_bal < 1.5e-4, dt_bal
     r2, rows2 = rupture_run(tmp_path, data, nprocs=2, extra="slivers yes")
