@@ -61,11 +61,12 @@ if __name__ == "__main__":
     ap.add_argument("--steps", type=int, default=10000)
     ap.add_argument("--factor", type=float, default=0.9)
     ap.add_argument("--form", default="symmetric")
+    ap.add_argument("--extra", default="", help="more fix keywords, e.g. 'slivers yes'")
     a = ap.parse_args()
     work = pathlib.Path(tempfile.mkdtemp(prefix="ldem_fstab_"))
     run_voronoi(["--box", 0.05, 0.05, 0.05, "--grains", 1000, "--seed", 5, "--quiet",
                  "-o", "box.data"], work)
-    print(f"1000 grains, {a.steps} steps at {a.factor} of the estimate, force {a.form}")
+    print(f"1000 grains, {a.steps} steps at {a.factor} of the estimate, force {a.form} {a.extra}")
     print("| material | E_R (GPa) | E_R / lambda_min | stiffness check: lowest / highest | "
           "undamped: drift / fluctuation | damped 0.3: E end / start | wall (s) |")
     print("|---|---|---|---|---|---|---|")
@@ -81,7 +82,8 @@ if __name__ == "__main__":
                 # what the dynamics do
                 res, rows = energy_run(work, work / "box.data", m, E_R, a.form, a.steps,
                                        a.factor, damp=damp, every=100,
-                                       extra="check warn" if a.form == "symmetric" else "")
+                                       extra=("check warn " if a.form == "symmetric" else "")
+                                       + a.extra)
                 ck = check_result(res.output)
                 if ck and not verdict:
                     verdict = f"{ck[0]:.2g} ({'indefinite' if ck[0] < -1e-5 else 'no negative'})"

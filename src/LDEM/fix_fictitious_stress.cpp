@@ -301,14 +301,17 @@ void FixFictitiousStress::init()
     // E_R <= lambda_min(C); above, the fictitious part is negative for some strains and
     // the lattice must outweigh it also for the modes the estimator sees amplified
     const double lmin = ti_min_eigenvalue(C);
-    if (E_R > 2.0 * lmin)
+    // (with slivers the specimens of the stability study stay positive definite up to
+    // 30 lambda_min: the indefinite modes were the slivers')
+    if (E_R > 2.0 * lmin && !slivers)
       error->warning(FLERR,
                      "Fix fictitious-stress: E_R = {:.4g} is more than twice the smallest "
                      "eigenvalue {:.4g} of the stiffness of E1 {:.4g} E2 {:.4g} G12 {:.4g} nu12 "
                      "{:.4g} nu23 {:.4g}: C - E_R I is negative for some strains by more than "
                      "half of E_R, and the total stiffness may be indefinite (an undamped run "
                      "then grows exponentially at any time step). E_R <= {:.4g} keeps it "
-                     "positive definite for sure, E_R <= {:.4g} did in every test",
+                     "positive definite for sure, E_R <= {:.4g} did in every test; with "
+                     "slivers yes every E_R tested did (up to 30 times that eigenvalue)",
                      E_R, lmin, ti.E1, ti.E2, ti.G12, ti.nu12, ti.nu23, lmin, 2.0 * lmin);
   } else if (comm->me == 0) {
     const double Mmax = ti_max_longitudinal(C);

@@ -181,6 +181,29 @@ def test_indefinite_stiffness_warning(box, tmp_path):
     assert "E1 1e+10 E2 1e+11 G12 5e+09" in res.output, res.output[-1500:]
 
 
+def test_slivers_keep_a_large_E_R_stable(box, tmp_path):
+    """The indefinite modes of a large E_R are the slivers': without the lattice's energy
+    there a surface grain's slivers carry only C - E_R I.  E2/E1 = 10 at E_R = 55 GPa (5.6
+    lambda_min): without slivers the check finds the stiffness indefinite (lowest / highest
+    -0.023 here) and the run grows; with slivers yes it finds no negative eigenvalue
+    (measured 2026-12-21: 1.7e-4) and 4000 undamped steps keep the energy (drift 3.4e-5;
+    the stability study of doc/fictitious_stress.md 7: all 20 cases stable with slivers, up
+    to 30 lambda_min)."""
+    d, data = box
+    mat, _ = MATERIALS["e2e1_10"]
+    res, _ = energy_run(tmp_path, data, mat, 55e9, "symmetric", 0, 0.5, extra="check warn")
+    without, _ = check_result(res.output)
+    res, rows = energy_run(tmp_path, data, mat, 55e9, "symmetric", 4000, 0.5,
+                           extra="slivers yes")
+    assert res.returncode == 0, res.output[-2000:]
+    ratio, _ = check_result(res.output)
+    dr, fl = drift(rows, 4000)
+    print(f"E_R 55 GPa: lowest / highest {without:.3g} without slivers, {ratio:.3g} with; "
+          f"drift {dr:.2e}, fluctuation {fl:.2e}")
+    assert without < -1e-3 and ratio > 0
+    assert np.all(np.isfinite(rows)) and dr < 1e-4
+
+
 def rupture_run(work, data, nprocs=1, extra=""):
     """Asan gneiss at E_R = 34 GPa (below the smallest eigenvalue 34.2 GPa of C), bonds of
     tensile strength 1 MPa, frictionless contacts: random velocities break about 15 bonds in
