@@ -210,7 +210,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
-  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + 9 + 6 : 6);
+  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + (slivers > 0 ? 9 : 0) + 6 : 6);
   comm_reverse = fmode == FORCE_SYMMETRIC ? nacc : NACCM;    // stage 5 (M, C) the widest
   // the least-squares forms keep each grain's M^-1 with the grain, the symmetric form the
   // count of broken bonds its weights were made with
@@ -737,6 +737,20 @@ static inline void lsq_strain(const double *S, const double *Mi, double *G, doub
 }
 
 // a symmetric 3x3 tensor (row-major) as xx yy zz xy xz yz
+// the matrix that turns a bond end's least-squares vector A n (lab) into the force of an
+// energy whose derivative by the grain's least-squares strain is V s: T = s_l R V M^-1 R^T
+// (s_l the lab-frame s)
+static inline void lsq_force_matrix(const double *R, double V, const double *Mi,
+                                    const double *sl, double *T)
+{
+  double VMi[9], ml[9];
+  for (int k = 0; k < 9; k++) VMi[k] = V * Mi[k];
+  rbsn::rotate_tensor(R, VMi, ml);
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      T[3 * p + q] = sl[3 * p] * ml[q] + sl[3 * p + 1] * ml[3 + q] + sl[3 * p + 2] * ml[6 + q];
+}
+
 static inline void to_voigt(const double *t, double *v)
 {
   v[0] = t[0];
@@ -1317,13 +1331,9 @@ bool FixFictitiousStress::sliver_energy(int i, const double *TL, const double *M
       wc += 0.5 * V * e[3 * p + q] * sc[3 * p + q];
     }
   if (Tc) {
-    double scl[9], VMi[9], ml[9];
+    double scl[9];
     rbsn::rotate_tensor(R, sc, scl);
-    for (int k = 0; k < 9; k++) VMi[k] = V * Mi[k];
-    rbsn::rotate_tensor(R, VMi, ml);
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++)
-        Tc[3 * p + q] = scl[3 * p] * ml[q] + scl[3 * p + 1] * ml[3 + q] + scl[3 * p + 2] * ml[6 + q];
+    lsq_force_matrix(R, V, Mi, scl, Tc);
   }
   return true;
 }
@@ -1529,14 +1539,8 @@ void FixFictitiousStress::compute_symmetric()
     to_voigt(sl, sf[i]);
     if (est == EST_SHARED || est == EST_SURF) {
       for (int k = 0; k < 9; k++) T[k] = sl[k];
-    } else {
-      double VMi[9], ml[9];
-      for (int k = 0; k < 9; k++) VMi[k] = V * Mi[k];
-      rbsn::rotate_tensor(R, VMi, ml);
-      for (int p = 0; p < 3; p++)
-        for (int q = 0; q < 3; q++)
-          T[3 * p + q] = sl[3 * p] * ml[q] + sl[3 * p + 1] * ml[3 + q] + sl[3 * p + 2] * ml[6 + q];
-    }
+    } else
+      lsq_force_matrix(R, V, Mi, sl, T);
     T[TS_MODE] = est;
   }
   nskipped = skipped;
@@ -1568,29 +1572,25 @@ inline void FixFictitiousStress::symmetric_pair(int n, int a, int b, double *F1,
     rbsn::matvec(R, gb, gl);
     for (int k = 0; k < 3; k++) F[k] = T[3 * k] * gl[0] + T[3 * k + 1] * gl[1] + T[3 * k + 2] * gl[2];
   };
-  // A's weight vector: its shared weights, or w d0 = A n for least squares
-  if (Ta[TS_MODE] == EST_SHARED || Ta[TS_MODE] == EST_SURF)
-    for (int k = 0; k < 3; k++) gb[k] = rec[REC_GA + k];
-  else
-    for (int k = 0; k < 3; k++) gb[k] = rec[REC_AREA] * rec[REC_N + k];
-  one(Ta, rot[a], F1);
-  if (Ta[TS_MODE] == EST_SURF) {
-    double Fc[3];
-    for (int k = 0; k < 3; k++) gb[k] = rec[REC_AREA] * rec[REC_N + k];
-    one(tsc[a], rot[a], Fc);
-    for (int k = 0; k < 3; k++) F1[k] += Fc[k];
-  }
-  if (Tb[TS_MODE] == EST_SHARED || Tb[TS_MODE] == EST_SURF)
-    for (int k = 0; k < 3; k++) gb[k] = rec[REC_GB + k];
-  else
-    for (int k = 0; k < 3; k++) gb[k] = -rec[REC_AREA] * rec[REC_NB + k];
-  one(Tb, rot[b], F2);
-  if (Tb[TS_MODE] == EST_SURF) {
-    double Fc[3];
-    for (int k = 0; k < 3; k++) gb[k] = -rec[REC_AREA] * rec[REC_NB + k];
-    one(tsc[b], rot[b], Fc);
-    for (int k = 0; k < 3; k++) F2[k] += Fc[k];
-  }
+  // each end's weight vector: its shared weights, or w d0 = A n for least squares; a
+  // grain with the sliver term has both, the second with its own matrix tsc
+  const double lsa[3] = {rec[REC_AREA] * rec[REC_N], rec[REC_AREA] * rec[REC_N + 1],
+                         rec[REC_AREA] * rec[REC_N + 2]};
+  const double lsb[3] = {-rec[REC_AREA] * rec[REC_NB], -rec[REC_AREA] * rec[REC_NB + 1],
+                         -rec[REC_AREA] * rec[REC_NB + 2]};
+  auto end = [&](const double *T, int mode, const double *gw, const double *lsw,
+                 const double *Tc, const double *R, double *F) {
+    for (int k = 0; k < 3; k++) gb[k] = (mode == EST_LSQ ? lsw : gw)[k];
+    one(T, R, F);
+    if (mode == EST_SURF) {
+      double Fc[3];
+      for (int k = 0; k < 3; k++) gb[k] = lsw[k];
+      one(Tc, R, Fc);
+      for (int k = 0; k < 3; k++) F[k] += Fc[k];
+    }
+  };
+  end(Ta, (int) Ta[TS_MODE], rec + REC_GA, lsa, tsc ? tsc[a] : nullptr, rot[a], F1);
+  end(Tb, (int) Tb[TS_MODE], rec + REC_GB, lsb, tsc ? tsc[b] : nullptr, rot[b], F2);
   rbsn::matvec(rot[a], rec + REC_PA, NA);
   rbsn::matvec(rot[b], rec + REC_PB, NB);
   for (int k = 0; k < 3; k++) {
@@ -1638,18 +1638,21 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     if (sg < 0.0) std::swap(a, b);    // a: the record's A
     const double *Ta = TS(a), *Tb = TS(b);
     // the weight vectors (lab): the shared ones from pass 1, or A n for least squares
+    // (a grain with the sliver term, EST_SURF, has both: the shared ones with T, A n with
+    // its matrix tsc)
     const double *gA = r + BOND_GA, *gB = r + BOND_GB;
+    const int modeA = (int) Ta[TS_MODE], modeB = (int) Tb[TS_MODE];
     double wA[3], wB[3];
-    if (Ta[TS_MODE] == EST_LSQ) {
+    if (modeA == EST_LSQ || modeA == EST_SURF) {
       const double area = bondstore[n][REC_AREA];
       for (int k = 0; k < 3; k++) wA[k] = area * r[BOND_N + k];
-      gA = wA;
+      if (modeA == EST_LSQ) gA = wA;
     }
-    if (Tb[TS_MODE] == EST_LSQ) {
+    if (modeB == EST_LSQ || modeB == EST_SURF) {
       const double *rec = bondstore[n];
       rbsn::matvec(rot[b], rec + REC_NB, wB);
       for (int k = 0; k < 3; k++) wB[k] *= -rec[REC_AREA];
-      gB = wB;
+      if (modeB == EST_LSQ) gB = wB;
     }
     // F1 = T_A g_A on A at B's nucleus (-F1 on B there); F2 = T_B g_B on B at A's nucleus
     double F1[3], F2[3], F[3];
@@ -1657,18 +1660,14 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
       F1[k] = Ta[3 * k] * gA[0] + Ta[3 * k + 1] * gA[1] + Ta[3 * k + 2] * gA[2];
       F2[k] = Tb[3 * k] * gB[0] + Tb[3 * k + 1] * gB[1] + Tb[3 * k + 2] * gB[2];
     }
-    // a surface grain's surface term, through its least-squares vector A n
-    if (Ta[TS_MODE] == EST_SURF) {
-      const double *Tc = tsc[a], area = bondstore[n][REC_AREA];
-      const double w[3] = {area * r[BOND_N], area * r[BOND_N + 1], area * r[BOND_N + 2]};
-      for (int k = 0; k < 3; k++) F1[k] += Tc[3 * k] * w[0] + Tc[3 * k + 1] * w[1] + Tc[3 * k + 2] * w[2];
+    // the sliver term of a grain with slivers, through its least-squares vector
+    if (modeA == EST_SURF) {
+      const double *Tc = tsc[a];
+      for (int k = 0; k < 3; k++) F1[k] += Tc[3 * k] * wA[0] + Tc[3 * k + 1] * wA[1] + Tc[3 * k + 2] * wA[2];
     }
-    if (Tb[TS_MODE] == EST_SURF) {
-      const double *rec = bondstore[n], *Tc = tsc[b];
-      double w[3];
-      rbsn::matvec(rot[b], rec + REC_NB, w);
-      for (int k = 0; k < 3; k++) w[k] *= -rec[REC_AREA];
-      for (int k = 0; k < 3; k++) F2[k] += Tc[3 * k] * w[0] + Tc[3 * k + 1] * w[1] + Tc[3 * k + 2] * w[2];
+    if (modeB == EST_SURF) {
+      const double *Tc = tsc[b];
+      for (int k = 0; k < 3; k++) F2[k] += Tc[3 * k] * wB[0] + Tc[3 * k + 1] * wB[1] + Tc[3 * k + 2] * wB[2];
     }
     for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
     // rupture on the total facet force, with the facet's share of the fictitious stress

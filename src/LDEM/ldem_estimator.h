@@ -34,8 +34,8 @@
    stays an equilibrium of every grain more than two layers from a crack or
    the surface.
 
-   surface_tensor: the volume no spring spans (the fix's 'surface lattice':
-   the fictitious energy of a surface grain counts the lattice's volume).
+   surface_tensor: the volume no spring spans (the fix's 'slivers yes' gives
+   it the lattice's energy back).
    LAMMPS-free; unit-tested in unittest/test_estimator.cpp.
 ------------------------------------------------------------------------- */
 
