@@ -419,11 +419,12 @@ TEST(RBSNKernel, LabFrameSumsAreTheBodyFrameLeastSquaresSums)
   }
 }
 
-// The symmetric form's first pass in the lab frame: R S R^T with S = sum u (x) g (body
-// frame of each end: u = R^T D - h n for A, -(R_B^T D - h n_B) for B, g the record's
-// weights), and the force pass's per-bond data (nuclei and rotated weights in the lab
-// frame); an end without valid weights is counted, not summed.
-TEST(RBSNKernel, SymmetricLabSumsAreTheBodyFrameSums)
+// The symmetric form's first pass: T = sum u (x) g (u in the lab frame, g the body-frame
+// weights) from the bond's row, so that T R^T = R S R^T with S = sum u (x) g in the body
+// frame of each end (u = R^T D - h n for A, -(R_B^T D - h n_B) for B); the row holds the
+// record's weights, reference vectors and orientation; a broken facet and an end without
+// valid weights are counted, not summed.
+TEST(RBSNKernel, SymmetricSumsAreTheBodyFrameSums)
 {
   Pair P(0.3, 0.8);
   for (int k = 0; k < 3; k++) {
@@ -433,6 +434,17 @@ TEST(RBSNKernel, SymmetricLabSumsAreTheBodyFrameSums)
     P.rec[REC_GB + k] = -0.2 + 0.15 * k;
   }
   P.rec[REC_GOKA] = P.rec[REC_GOKB] = 1.0;
+  using namespace lsq::sym;
+  double row[NSROW];
+  make_row(P.rec, nullptr, nullptr, -1.0, row);
+  EXPECT_EQ(row[SR_SIGN], -1.0);
+  EXPECT_EQ(row[SR_OK], 3.0);
+  for (int k = 0; k < 3; k++) {
+    EXPECT_EQ(row[SR_GA + k], P.rec[REC_GA + k]);
+    EXPECT_EQ(row[SR_GB + k], P.rec[REC_GB + k]);
+    EXPECT_EQ(row[SR_MA + k], P.rec[REC_H] * P.rec[REC_N + k]);
+    EXPECT_EQ(row[SR_MB + k], P.rec[REC_H] * P.rec[REC_NB + k]);
+  }
   std::mt19937 gen(13);
   for (int trial = 0; trial < 20; trial++) {
     const Pose ps = random_pose(P, gen, 1e-2, 1e-4);
@@ -451,41 +463,58 @@ TEST(RBSNKernel, SymmetricLabSumsAreTheBodyFrameSums)
     const double scale = std::max(LA.cwiseAbs().maxCoeff(), LB.cwiseAbs().maxCoeff());
     ASSERT_GT(scale, 0.0);
 
-    double facet[6], F[3], TA[3], TB[3];
-    rbsn_bond(P.rec, P.E, P.alpha, ps.xA.data(), ps.xB.data(), rA, rB, ps.qA, ps.qB, F, TA, TB,
-              nullptr, facet);
-    double accA[lsq::sym::NACC1] = {0}, accB[lsq::sym::NACC1] = {0}, row[lsq::sym::NBOND];
-    lsq::sym::lab_tally(P.rec, facet + 3, true, true, false, ps.xA.data(), ps.xB.data(), rA, rB,
-                        accA, accB, -1.0, row);
-    for (int p = 0; p < 3; p++)
-      for (int q = 0; q < 3; q++) {
-        EXPECT_NEAR(accA[3 * p + q], LA(p, q), 1e-12 * scale);
-        EXPECT_NEAR(accB[3 * p + q], LB(p, q), 1e-12 * scale);
-      }
-    EXPECT_EQ(row[lsq::sym::BOND_SIGN], -1.0);
-    // the per-bond data: nuclei x + R P, weights R g, A's normal
+    double NA[3], NB[3];
+    record_nuclei(P.rec, ps.xA.data(), ps.xB.data(), rA, rB, NA, NB);
     for (int k = 0; k < 3; k++) {
-      double na = ps.xA[k], nb = ps.xB[k], ga = 0, gb = 0, nl = 0;
+      double na = ps.xA[k], nb = ps.xB[k];
       for (int j = 0; j < 3; j++) {
         na += rA[3 * k + j] * P.rec[REC_PA + j];
         nb += rB[3 * k + j] * P.rec[REC_PB + j];
-        ga += rA[3 * k + j] * P.rec[REC_GA + j];
-        gb += rB[3 * k + j] * P.rec[REC_GB + j];
-        nl += rA[3 * k + j] * P.rec[REC_N + j];
       }
-      EXPECT_NEAR(row[lsq::sym::BOND_NA + k], na, 1e-14);
-      EXPECT_NEAR(row[lsq::sym::BOND_NB + k], nb, 1e-14);
-      EXPECT_NEAR(row[lsq::sym::BOND_GA + k], ga, 1e-14);
-      EXPECT_NEAR(row[lsq::sym::BOND_GB + k], gb, 1e-14);
-      EXPECT_NEAR(row[lsq::sym::BOND_N + k], nl, 1e-14);
+      EXPECT_NEAR(NA[k], na, 1e-14);
+      EXPECT_NEAR(NB[k], nb, 1e-14);
     }
-    // a broken bond is counted and not summed; an end without weights counted as such
-    double a2[lsq::sym::NACC1] = {0}, b2[lsq::sym::NACC1] = {0};
-    lsq::sym::lab_tally(P.rec, facet + 3, true, true, true, ps.xA.data(), ps.xB.data(), rA, rB,
-                        a2, b2, 1.0, row);
-    EXPECT_EQ(a2[lsq::sym::ACC_BROKEN], 1.0);
+    double accA[NACC1] = {0}, accB[NACC1] = {0}, GA[9], GB[9];
+    tally(row, true, true, NA, NB, rA, rB, accA, accB);
+    lab_sums(accA, rA, GA);
+    lab_sums(accB, rB, GB);
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++) {
+        EXPECT_NEAR(GA[3 * p + q], LA(p, q), 1e-12 * scale);
+        EXPECT_NEAR(GB[3 * p + q], LB(p, q), 1e-12 * scale);
+      }
+    EXPECT_EQ(accA[ACC_BAD], 0.0);
+    // each end alone: the same sums, bit for bit
+    double a1[NACC1] = {0}, b1[NACC1] = {0};
+    tally(row, true, true, NA, NB, rA, rB, a1, nullptr);
+    tally(row, true, true, NA, NB, rA, rB, nullptr, b1);
+    for (int k = 0; k < NACC1; k++) {
+      EXPECT_EQ(a1[k], accA[k]);
+      EXPECT_EQ(b1[k], accB[k]);
+    }
+    // a broken facet is counted and not summed
+    double br[NSROW], a2[NACC1] = {0}, b2[NACC1] = {0};
+    for (int k = 0; k < NSROW; k++) br[k] = row[k];
+    br[SR_STATE] = 1.0;
+    tally(br, true, true, NA, NB, rA, rB, a2, b2);
+    EXPECT_EQ(a2[ACC_BROKEN], 1.0);
+    EXPECT_EQ(b2[ACC_BROKEN], 1.0);
     EXPECT_EQ(a2[0], 0.0);
-    EXPECT_EQ(row[lsq::sym::BOND_SIGN], 0.0);
+    // ... an end without weights, or a partner outside the group, counted as such
+    double nw[NSROW], a3[NACC1] = {0}, b3[NACC1] = {0};
+    double rec2[REC_SIZE];
+    for (int k = 0; k < REC_SIZE; k++) rec2[k] = P.rec[k];
+    rec2[REC_GOKB] = 0.0;
+    make_row(rec2, nullptr, nullptr, 1.0, nw);
+    tally(nw, true, true, NA, NB, rA, rB, a3, b3);
+    EXPECT_EQ(a3[0], accA[0]);
+    EXPECT_EQ(b3[ACC_BAD], 1.0);
+    EXPECT_EQ(b3[0], 0.0);
+    double a4[NACC1] = {0}, b4[NACC1] = {0};
+    tally(row, true, false, NA, NB, rA, rB, a4, b4);
+    EXPECT_EQ(a4[ACC_BAD], 1.0);
+    EXPECT_EQ(b4[ACC_BAD], 0.0);
+    EXPECT_EQ(a4[0], 0.0);
   }
 }
 
@@ -585,6 +614,43 @@ TEST(RBSNKernel, GrainNucleiSumsAreTheRecordSums)
       EXPECT_GT(off, 0.1 * delta * area);
       EXPECT_LT(err, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
       EXPECT_LT(err, 1e-3 * off);
+
+      // the symmetric form: the row's reference vectors take up the offsets (weights A n
+      // here, so that its sums are the least-squares T): the sums from the grains' nuclei
+      // are those from the records' offsets, to the same bounds
+      {
+        using namespace lsq::sym;
+        double srec[REC_SIZE];
+        for (int k = 0; k < REC_SIZE; k++) srec[k] = rec[k];
+        for (int k = 0; k < 3; k++) {
+          srec[REC_GA + k] = area * rec[REC_N + k];
+          srec[REC_GB + k] = area * rec[REC_NB + k];
+        }
+        srec[REC_GOKA] = srec[REC_GOKB] = 1.0;
+        double da[3], db[3], r0[NSROW], r1[NSROW], NA[3], NB[3];
+        for (int k = 0; k < 3; k++) {
+          da[k] = pa[k] - rec[REC_PA + k];
+          db[k] = pb[k] - rec[REC_PB + k];
+        }
+        make_row(srec, nullptr, nullptr, 1.0, r0);
+        make_row(srec, da, db, 1.0, r1);
+        record_nuclei(srec, xA.data(), xB.data(), rA, rB, NA, NB);
+        double SA0[NACC1] = {0}, SB0[NACC1] = {0}, SA1[NACC1] = {0}, SB1[NACC1] = {0},
+               SA2[NACC1] = {0}, SB2[NACC1] = {0};
+        tally(r0, true, true, NA, NB, rA, rB, SA0, SB0);    // the records' nuclei
+        tally(r1, true, true, XA, XB, rA, rB, SA1, SB1);    // the grains', offsets taken up
+        tally(r0, true, true, XA, XB, rA, rB, SA2, SB2);    // the grains', offsets ignored
+        double soff = 0.0, serr = 0.0;
+        for (int k = 0; k < 9; k++) {
+          EXPECT_NEAR(SA0[k], TA[k], 1e-15 * h * area);    // (round-off of D)
+          EXPECT_NEAR(SB0[k], -TB[k], 1e-15 * h * area);    // (B's u from B's side)
+          soff = std::max({soff, std::abs(SA2[k] - SA0[k]), std::abs(SB2[k] - SB0[k])});
+          serr = std::max({serr, std::abs(SA1[k] - SA0[k]), std::abs(SB1[k] - SB0[k])});
+        }
+        EXPECT_GT(soff, 0.1 * delta * area);
+        EXPECT_LT(serr, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
+        EXPECT_LT(serr, 1e-3 * soff);
+      }
     }
   }
 }

@@ -45,7 +45,7 @@ BondRBSNAniso::BondRBSNAniso(LAMMPS *_lmp) :
     fix_store_local(nullptr), id_fix_store_local(nullptr), store_local_freq(0), nbstate_max(0),
     hot(nullptr), ends(nullptr), maxhot(0), nhot(-1), hot_on(0), hot_ncalls(-1), hot_src(nullptr),
     tal(nullptr), maxtal(0), tal_ok(0),
-    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_stride(0),
+    fs_acc(nullptr), fs_facet(nullptr), fs_groupbit(0), fs_mode(0), fs_nuc(0), fs_stride(0),
     springs_pending(0)
 {
   writedata = 1;
@@ -529,6 +529,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   int ncol = 0;
   double **pnuc = fs_on ? fict->nucleus_offsets(&ncol) : nullptr;
   update_rotations(pnuc, ncol);
+  fs_nuc = pnuc != nullptr;
 
   // fix fictitious-stress: its sums in this loop
   fs_acc = fs_facet = nullptr;
@@ -540,6 +541,16 @@ void BondRBSNAniso::compute(int eflag, int vflag)
     fs_acc = fict->begin_tally(&fs_facet, &fs_mode, nfict == 1, &merged);
     fs_stride = fict->acc_stride();
     fs_groupbit = fict->groupbit;
+  }
+  if (merged && fs_mode == 3) {
+    // the symmetric form: its first pass alone, the springs with its forces later
+    hot_on = 1;
+    refresh_hot();
+    const int newton = force->newton_bond;
+    if (fs_nuc) newton ? tally_sym<1, 1>() : tally_sym<0, 1>();
+    else newton ? tally_sym<1, 0>() : tally_sym<0, 0>();
+    springs_pending = 1;
+    return;
   }
   if (merged) {
     hot_on = 1;    // the pass with the springs reads the copy, the sums the tally rows
@@ -565,7 +576,7 @@ void BondRBSNAniso::compute(int eflag, int vflag)
   // the loops that read only the bond loop's part of the records: the springs, with or
   // without fracture, and the force average's sums from the grains' nuclei (eval's FICT 0,
   // and 2 with mode 4); the other forms read the records' nucleus offsets or weights
-  hot_on = !fs_acc || fs_mode == 4;
+  hot_on = !fs_acc || fs_mode == 4 || fs_mode == 3;
   if (hot_on) refresh_hot();
   const int newton = force->newton_bond;
   if (fracture_on) {
@@ -730,6 +741,11 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     if (n + PREFETCH_REC < nbondlist) {
       if (use_hot) {
         prefetch_hot(n + PREFETCH_REC);
+        if (FICT == 3) {
+          // the symmetric form's row: the part its first pass reads
+          __builtin_prefetch(ffacet[n + PREFETCH_REC]);
+          __builtin_prefetch(ffacet[n + PREFETCH_REC] + 8);
+        }
       } else {
         const char *r = (const char *) bondstore[n + PREFETCH_REC];
         constexpr int bytes = FICT == 3 ? 384 : 320;
@@ -739,7 +755,6 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     const int type = bondlist[n][2];
     if (type <= 0) {
       if (FICT == 2) ffacet[n][SIGN] = 0.0;
-      if (FICT == 3) ffacet[n][lsq::sym::BOND_SIGN] = 0.0;
       continue;
     }
     int a, b;
@@ -755,9 +770,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
     }
     // force average of fix fictitious-stress: the spring kernel leaves the facet point and
     // normal of an intact bond where that fix reads them (the same values it would compute)
-    // (symmetric form: the facet normal, for its lab-frame sums)
-    double kf[6];
-    double *fc = FICT == 2 ? ffacet[n] : (FICT == 3 ? kf : nullptr);
+    double *fc = FICT == 2 ? ffacet[n] : nullptr;
     double ebond;
     if (!FRAC) {
       ebond = rbsn_bond(hotrec[n], E[type], alpha[type], X(a), X(b), RM(a), RM(b),
@@ -814,15 +827,19 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], X(a)[0] - X(b)[0],
                    X(a)[1] - X(b)[1], X(a)[2] - X(b)[2]);
     if (FICT == 3) {
-      // the symmetric form's first pass and its force pass's data per bond, as
-      // FixFictitiousStress::symmetric_pass1 makes them (the normal from the spring kernel:
-      // an intact bond, so rbsn_bond computed it)
-      const double *rec = bondstore[n];
-      lsq::sym::lab_tally(rec, kf + 3, mask[a] & fbit, mask[b] & fbit,
-                          FRAC && rec[REC_STATE] != BOND_INTACT, X(a), X(b), RM(a),
-                          RM(b), (NEWTON || a < nlocal) ? AC(a) : nullptr,
-                          (NEWTON || b < nlocal) ? AC(b) : nullptr, swapped ? -1.0 : 1.0,
-                          ffacet[n]);
+      // the symmetric form's first pass, as FixFictitiousStress::symmetric_pass1 makes it,
+      // from the fix's row of the bond and the grains' nuclei
+      const double *r = ffacet[n];
+      double nra[3], nrb[3];
+      const double *NA = RM(a) + 9, *NB = RM(b) + 9;
+      if (!fs_nuc) {
+        lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
+        NA = nra;
+        NB = nrb;
+      }
+      lsq::sym::tally(r, mask[a] & fbit, mask[b] & fbit, NA, NB, RM(a), RM(b),
+                      (NEWTON || a < nlocal) ? AC(a) : nullptr,
+                      (NEWTON || b < nlocal) ? AC(b) : nullptr);
     } else if (FICT) {
       const double *rec = hotrec[n];
       if (!(mask[a] & mask[b] & fbit)) {
@@ -910,6 +927,204 @@ template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
     else
       lsq::tally_bond(rec, X(a), X(b), RM(a), RM(b), nullptr, ta, tb);
   }
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form of fix fictitious-stress, first pass alone (the springs
+   follow in eval_symmetric): the sums of LDEM::lsq::sym from the fix's rows
+   and the grains' nuclei (NUC: the rotations' rows from column 9, else the
+   records'), as the fix's own symmetric_pass1 makes them
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int NUC> void BondRBSNAniso::tally_sym()
+{
+  const int nbondlist = neighbor->nbondlist;
+  if (nbondlist == 0) return;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int fbit = fs_groupbit;
+  double **rows = fs_facet;
+  double **bondstore = fix_bond_history->bondstore;
+  const rbsn::Rows<double> X{atom->x[0], 3}, RM{rotmat[0], NROT}, AC{fs_acc[0], fs_stride};
+  const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
+  constexpr int PREFETCH = 16, PREFETCH_REC = 32;
+  for (int n = 0; n < nbondlist; n++) {
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        RM.prefetch(j);
+        if (!NUC) X.prefetch(j);
+        AC.prefetch<1>(j);
+        __builtin_prefetch(mask + j);
+      }
+    }
+    if (n + PREFETCH_REC < nbondlist) {
+      __builtin_prefetch(rows[n + PREFETCH_REC]);
+      __builtin_prefetch(rows[n + PREFETCH_REC] + 8);
+    }
+    if (bondlist[n][2] <= 0) continue;
+    const int a = EN[2 * n], b = EN[2 * n + 1];
+    double nra[3], nrb[3];
+    const double *NA = RM(a) + 9, *NB = RM(b) + 9;
+    if (!NUC) {
+      lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
+      NA = nra;
+      NB = nrb;
+    }
+    lsq::sym::tally(rows[n], mask[a] & fbit, mask[b] & fbit, NA, NB, RM(a), RM(b),
+                    (NEWTON || a < nlocal) ? AC(a) : nullptr,
+                    (NEWTON || b < nlocal) ? AC(b) : nullptr);
+  }
+}
+
+void BondRBSNAniso::springs_and_symmetric(double **ts, double **tsc, double **sf,
+                                          double **rows, double *fvirial, int vflag)
+{
+  if (!springs_pending) return;
+  springs_pending = 0;
+  const int newton = force->newton_bond;
+  // (the template's arguments: newton, energy/virial of the springs, the fix's virial,
+  // fracture, the grains' nuclei)
+#define LDEM_SYM(N, E, V, F, U) eval_symmetric<N, E, V, F, U>(ts, tsc, sf, rows, fvirial)
+#define LDEM_SYM_NUC(N, E, V, F) (fs_nuc ? LDEM_SYM(N, E, V, F, 1) : LDEM_SYM(N, E, V, F, 0))
+#define LDEM_SYM_FRAC(N, E, V) (fracture_on ? LDEM_SYM_NUC(N, E, V, 1) : LDEM_SYM_NUC(N, E, V, 0))
+#define LDEM_SYM_V(N, E) (vflag ? LDEM_SYM_FRAC(N, E, 1) : LDEM_SYM_FRAC(N, E, 0))
+  if (newton) evflag ? LDEM_SYM_V(1, 1) : LDEM_SYM_V(1, 0);
+  else evflag ? LDEM_SYM_V(0, 1) : LDEM_SYM_V(0, 0);
+#undef LDEM_SYM_V
+#undef LDEM_SYM_FRAC
+#undef LDEM_SYM_NUC
+#undef LDEM_SYM
+}
+
+/* ----------------------------------------------------------------------
+   the pass after tally_sym: the springs of every bond and, on the intact
+   bonds of the fix's group, its two force pairs (LDEM::lsq::sym) with
+   their torques; f and torque updated once per bond end.  Where fracture
+   is on, the criteria of a breakable bond of the group act on its total
+   facet force (the spring's and the facet's share of the fictitious
+   stress); a facet that fails keeps this step's forces, springs and
+   fictitious (this step's energy function includes it), and is a contact
+   from the next evaluation on.  Spring energy and virial: this style's
+   (ev_tally_xyz); the fictitious virial: the fix's.
+------------------------------------------------------------------------- */
+
+template <int NEWTON, int EVFLAG, int VFLAG, int FRAC, int NUC>
+void BondRBSNAniso::eval_symmetric(double **ts, double **tsc, double **sf, double **rows,
+                                   double *fvirial)
+{
+  using namespace lsq::sym;
+  double **bondstore = fix_bond_history->bondstore;
+  const int nbondlist = neighbor->nbondlist;
+  if (nbondlist == 0) return;
+  int **bondlist = neighbor->bondlist;
+  const int nlocal = atom->nlocal;
+  const rbsn::Rows<double> X{atom->x[0], 3}, FF{atom->f[0], 3}, TQ{atom->torque[0], 3},
+      RM{rotmat[0], NROT};
+  const rbsn::Rows<const double> QU{atom->quat[0], 4}, TS{ts[0], NTS}, SF{sf[0], 6};
+  const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
+  constexpr int PREFETCH = 6, PREFETCH_REC = 24;
+  double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int n = 0; n < nbondlist; n++) {
+    // as in eval(): the grains' rows a few bonds ahead, the records further
+    if (n + PREFETCH < nbondlist) {
+      const int *bp = bondlist[n + PREFETCH];
+      for (int e = 0; e < 2; e++) {
+        const int j = bp[e];
+        X.prefetch(j);
+        RM.prefetch(j);
+        __builtin_prefetch(QU(j));    // 32 bytes, aligned: one line
+        TS.prefetch(j);
+        if (FRAC) SF.prefetch(j);
+        FF.prefetch<1>(j);
+        TQ.prefetch<1>(j);
+      }
+    }
+    if (n + PREFETCH_REC < nbondlist) {
+      prefetch_hot(n + PREFETCH_REC);
+      __builtin_prefetch(rows[n + PREFETCH_REC]);
+    }
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    const int a = EN[2 * n], b = EN[2 * n + 1];
+    const double *rec = hot[n];
+    double F[3], TA[3], TB[3], Ff[3] = {0.0, 0.0, 0.0}, tfa[3] = {0.0, 0.0, 0.0},
+                               tfb[3] = {0.0, 0.0, 0.0}, ebond;
+    if (FRAC && rec[REC_STATE] != BOND_INTACT) {
+      // a contact (its history is in the full record); no fictitious force
+      ebond = rbsn_contact(bondstore[n], contact[type], X(a), X(b), RM(a), RM(b), F, TA, TB);
+    } else {
+      const double *Ta = TS(a), *Tb = TS(b);
+      const bool in = Ta[TS_MODE] >= 0.0 && Tb[TS_MODE] >= 0.0;
+      if (!FRAC || !breakable[type]) {
+        ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a), QU(b), F,
+                          TA, TB);
+      } else {
+        BondState st;
+        double fc[6];
+        ebond = rbsn_bond(rec, E[type], alpha[type], X(a), X(b), RM(a), RM(b), QU(a), QU(b), F,
+                          TA, TB, &st, fc);
+        if (in) {
+          // the criteria on the total facet force
+          double Fc[3], Fn, T[3];
+          facet_share(SF(a), SF(b), rec[REC_AREA], fc + 3, Fc);
+          const int mode = fracture::check_total(
+              strength[type], rec[REC_IA], st.Fn, st.Tl, fracture::bend_term(rec[REC_IA15], st.Ms, st.Mt),
+              fracture::twist_term(rec[REC_IA15], st.Mn), Fc, fc + 3, Fn, T);
+          if (mode != BOND_INTACT) {
+            const double sv[3] = {st.dn, st.ds, st.dt};
+            break_total(n, a, b, mode, sv, Fn, T, fc + 3, ebond);
+          }
+        } else {
+          const int mode = fracture::check_fast(strength[type], rec[REC_IA], rec[REC_IA15],
+                                                st.Fn, st.Fs, st.Ft, st.Mn, st.Ms, st.Mt);
+          if (mode != BOND_INTACT)
+            ebond = rupture_on_spring<NEWTON>(n, a, b, type, mode, st, ebond, X(a), X(b), RM(a),
+                                              RM(b), F, TA, TB);
+        }
+      }
+      if (in) {
+        double F1[3], F2[3], nra[3], nrb[3];
+        force_pair(rows[n], rec, Ta, Tb, tsc ? tsc[0] + 9 * (bigint) a : nullptr,
+                   tsc ? tsc[0] + 9 * (bigint) b : nullptr, F1, F2);
+        const double *NA = Ta + TS_NUC, *NB = Tb + TS_NUC;
+        if (!NUC) {
+          lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
+          NA = nra;
+          NB = nrb;
+        }
+        pair_loads(F1, F2, X(a), X(b), NA, NB, Ff, tfa, tfb);
+      }
+    }
+    if (NEWTON || a < nlocal) {
+      double *fa = FF(a), *ta = TQ(a);
+      for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) ta[k] += TA[k] + tfa[k];
+    }
+    if (NEWTON || b < nlocal) {
+      double *fb = FF(b), *tb = TQ(b);
+      for (int k = 0; k < 3; k++) fb[k] -= F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) tb[k] += TB[k] + tfb[k];
+    }
+    if (EVFLAG || VFLAG) {
+      const double *xa = X(a), *xb = X(b);
+      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
+      if (EVFLAG) ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], d[0], d[1], d[2]);
+      if (VFLAG) {
+        const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
+        v[0] += fr * d[0] * Ff[0];
+        v[1] += fr * d[1] * Ff[1];
+        v[2] += fr * d[2] * Ff[2];
+        v[3] += fr * d[0] * Ff[1];
+        v[4] += fr * d[0] * Ff[2];
+        v[5] += fr * d[1] * Ff[2];
+      }
+    }
+  }
+  if (VFLAG)
+    for (int k = 0; k < 6; k++) fvirial[k] += v[k];
 }
 
 /* ----------------------------------------------------------------------

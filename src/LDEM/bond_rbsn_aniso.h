@@ -103,6 +103,12 @@ class BondRBSNAniso : public Bond {
   // grain and bond, and the rupture criteria on their sum; the contacts of broken facets.
   // fbit: the fix's group; fvirial: its global virial (vflag: add to it)
   void springs_and_traction(double **sf, int fbit, double *fvirial, int vflag);
+  // the same for the symmetric form: compute() made only its first pass (tally_sym); this
+  // pass makes the springs and the fix's two force pairs of every intact bond of its
+  // group (ts, tsc: the grains' T' rows, LDEM::lsq::sym; rows: the bonds' rows; sf: the
+  // grains' stresses, for the rupture criteria on the total facet force)
+  void springs_and_symmetric(double **ts, double **tsc, double **sf, double **rows,
+                             double *fvirial, int vflag);
 
   // diagonal translational (kt) and rotational (kr, lab frame) stiffness
   // per atom, for the time-step estimate; arrays of length nall x 3.
@@ -181,6 +187,7 @@ class BondRBSNAniso : public Bond {
   double **fs_acc, **fs_facet;
   int fs_groupbit;
   int fs_mode;    // FixFictitiousStress::begin_tally's mode (4: 2 with the grains' nuclei)
+  int fs_nuc;     // ... the rotations' rows hold the grains' lab-frame nuclei (column 9)
   int fs_stride;  // ... and the length of a row of its accumulators
   template <int NEWTON, int EVFLAG, int FRAC> void eval_fict();
   // FICT: 0 no fictitious stress, 1 its sums, 2 its sums and facet data, 3 the first pass
@@ -197,6 +204,9 @@ class BondRBSNAniso : public Bond {
   // the pass with the springs that follows
   template <int NEWTON, int NUC, int FRAC> void tally_only();
   template <int FRAC> void traction_dispatch(double **sf, int fbit, double *fvirial, int vflag);
+  template <int NEWTON, int NUC> void tally_sym();
+  template <int NEWTON, int EVFLAG, int VFLAG, int FRAC, int NUC>
+  void eval_symmetric(double **ts, double **tsc, double **sf, double **rows, double *fvirial);
   template <int NEWTON, int EVFLAG, int VFLAG, int FRAC>
   void eval_traction(double **sf, int fbit, double *fvirial);
   void break_total(int n, int a, int b, int mode, const double *jump, double Fn,

@@ -50,6 +50,9 @@ static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, MI_P = 12, MI_C
 // forms use): the grain's sliver tensor S (LDEM::surface_tensor, body frame, xx yy zz xy
 // xz yz) and 1 where it is non-zero
 static constexpr int MI_Q = 12, MI_QON = 18;
+// symmetric form: the grain's nucleus offset in its body frame (3, ghosts too; the
+// columns of MI_P for the other forms)
+static constexpr int MI_NS = 19;
 // largest offset delta of a record's nucleus from its grain's, relative to h, for which
 // the bond loop uses the grains' nuclei. Measured on boxes of 1e4 / 1e5 / 1e6 grains:
 // 1.2e-11 / 3.5e-9 / 9.6e-9 (the round-off of the data file's geometry in the nucleus fit
@@ -68,10 +71,19 @@ static constexpr int SYM_SG = lsq::sym::ACC_SG, SYM_BROKEN = lsq::sym::ACC_BROKE
                      SYM_S = lsq::sym::ACC_S, NACC_SYM = lsq::sym::NACC;
 // facet-force forms (fix argument 'force')
 enum { FORCE_AVERAGE = 0, FORCE_LEVER = 1, FORCE_COMPACT = 2, FORCE_SYMMETRIC = 3 };
-// per grain, symmetric form: T (9) and the estimator used
-static constexpr int TS_MODE = 9, NTS = 10;
-// EST_SURF: shared weights and the sliver term (tsc: its T for the least-squares vectors)
-enum { EST_NONE = 0, EST_SHARED = 1, EST_LSQ = 2, EST_SURF = 3 };
+// per grain, symmetric form (ts): T' (9), the estimator used, and for the force pass the
+// position and lab-frame nucleus (LDEM::lsq::sym); EST_SURF: shared weights and the sliver
+// term (tsc: its T' for the least-squares vectors)
+using lsq::sym::EST_LSQ;
+using lsq::sym::EST_NONE;
+using lsq::sym::EST_OUT;
+using lsq::sym::EST_SHARED;
+using lsq::sym::EST_SURF;
+using lsq::sym::NTS;
+using lsq::sym::NTS_FWD;
+using lsq::sym::TS_MODE;
+using lsq::sym::TS_NUC;
+using lsq::sym::TS_X;
 // per grain, compact form: lab-frame G (9), lab-frame axis (3), has-estimate flag (1)
 static constexpr int GL_AXIS = 9, GL_OK = 12, NGL = 13;
 
@@ -96,7 +108,8 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     nresolved(0), comm_round(0), cache_ok(0), cache_natoms(-1),
     sf(nullptr), gl(nullptr), ts(nullptr), tsc(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
-    maxfacets(0), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
+    maxfacets(0), srow_ok(0), srow_n(-1), srow_nuc(0), srow_ncalls(-1), srow_nbreak(-1),
+    srow_src(nullptr), xnuc(nullptr), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
     nuc_natoms(-1), nuc_ncalls(-1), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
@@ -210,7 +223,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 1;
   nacc = fmode == FORCE_SYMMETRIC ? NACC_SYM : NACC;
-  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS + (slivers > 0 ? 9 : 0) + 6 : 6);
+  comm_forward = fmode == FORCE_COMPACT ? 6 + NGL : (fmode == FORCE_SYMMETRIC ? NTS_FWD + (slivers > 0 ? 9 : 0) + 6 : 6);
   comm_reverse = fmode == FORCE_SYMMETRIC ? nacc : NACCM;    // stage 5 (M, C) the widest
   // the least-squares forms keep each grain's M^-1 with the grain, the symmetric form the
   // count of broken bonds its weights were made with
@@ -240,6 +253,7 @@ FixFictitiousStress::~FixFictitiousStress()
   memory->destroy(tsc);
   memory->destroy(wbuf);
   memory->destroy(facets);
+  memory->destroy(xnuc);
 }
 
 int FixFictitiousStress::setmask()
@@ -253,8 +267,10 @@ void FixFictitiousStress::init()
 {
   bond = dynamic_cast<BondRBSNAniso *>(force->bond_match("rbsn/aniso"));
   if (!bond) error->all(FLERR, "Fix fictitious-stress requires bond_style rbsn/aniso");
-  // the grains' nuclei again at the first step of the run (the records may be new)
+  // the grains' nuclei again at the first step of the run (the records may be new), and
+  // the symmetric form's rows of the bonds
   nuc_valid = 0;
+  srow_ok = 0;
   // one TI stiffness per grain: two of these fixes on the same grain would both act
   for (const auto &f : modify->get_fix_by_style("^fictitious-stress$")) {
     if (f == this) continue;
@@ -343,11 +359,13 @@ void FixFictitiousStress::grow()
     memory->destroy(gl);
     memory->destroy(ts);
     memory->destroy(tsc);
+    memory->destroy(xnuc);
     memory->destroy(stale);
     memory->create(acc, nmax, nacc, "fictitious-stress:acc");
-    // (symmetric form with slivers: the old least-squares sums at a re-solve)
-    if (fmode != FORCE_SYMMETRIC || slivers)
-      memory->create(accm, nmax, NACCM, "fictitious-stress:accm");
+    // (symmetric form: the nuclei's candidates, and with slivers the old least-squares
+    // sums at a re-solve)
+    memory->create(accm, nmax, NACCM, "fictitious-stress:accm");
+    if (fmode == FORCE_SYMMETRIC) memory->create(xnuc, nmax, 3, "fictitious-stress:xnuc");
     memory->create(stale, nmax, "fictitious-stress:stale");
     memory->create(sf, nmax, 6, "fictitious-stress:sf");
     if (fmode == FORCE_COMPACT) memory->create(gl, nmax, NGL, "fictitious-stress:gl");
@@ -360,8 +378,10 @@ void FixFictitiousStress::grow()
    called by bond_style rbsn/aniso at the start of its force loop (runs, not
    minimization): the accumulators of this step, zeroed, for the bond loop to
    make the least-squares sums in; with force average also the per-bond facet
-   data for apply_forces() (*facet; else nullptr).  compute_strain_and_stress()
-   then skips its own loop over the bonds.
+   data for apply_forces() (*facet; else nullptr), with force symmetric the
+   rows of the bonds (sym_rows) for its first pass.  compute_strain_and_stress()
+   (compute_symmetric()) then skips its own loop over the bonds; *merged: the
+   bond loop leaves its springs to this fix's pre_reverse (one fix only).
 ------------------------------------------------------------------------- */
 
 double **FixFictitiousStress::begin_tally(double ***facet, int *mode, int merge_ok, int *merged)
@@ -375,13 +395,21 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode, int merge_
   fused_ready = 1;
   *facet = nullptr;
   *mode = fmode == FORCE_SYMMETRIC ? 3 : (fmode == FORCE_AVERAGE ? 2 : 1);
-  if (nuc_step) *mode = 4;
+  if (nuc_step && fmode == FORCE_AVERAGE) *mode = 4;
+  if (fmode == FORCE_SYMMETRIC) {
+    // the symmetric form's rows of the bonds (made again where they are out of date); with
+    // one fix the springs follow with its forces (BondRBSNAniso::springs_and_symmetric)
+    *merged = fused_springs = merge_ok;
+    fused_facets = 1;
+    *facet = sym_rows();
+    return acc;
+  }
   *merged = fused_springs = merge_ok && fmode == FORCE_AVERAGE;
   if (fused_springs) {
     fused_facets = 0;
     return acc;
   }
-  if (fmode == FORCE_AVERAGE || fmode == FORCE_SYMMETRIC) {
+  if (fmode == FORCE_AVERAGE) {
     grow_facets();
     fused_facets = 1;
     *facet = facets;
@@ -400,7 +428,22 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode, int merge_
 double **FixFictitiousStress::nucleus_offsets(int *col)
 {
   nuc_step = 0;
-  if (fmode != FORCE_AVERAGE) return nullptr;
+  if (fmode != FORCE_AVERAGE && fmode != FORCE_SYMMETRIC) return nullptr;
+  refresh_nuclei();
+  if (!nuc_ok) return nullptr;
+  nuc_step = 1;
+  *col = nuc_col();
+  return minv;
+}
+
+int FixFictitiousStress::nuc_col() const
+{
+  return fmode == FORCE_SYMMETRIC ? MI_NS : MI_P;
+}
+
+// the grains' nucleus offsets, made or handed to new ghosts where needed (all ranks)
+void FixFictitiousStress::refresh_nuclei()
+{
   if (!nuc_valid || atom->natoms != nuc_natoms) compute_nuclei();
   else if (neighbor->ncalls != nuc_ncalls) {
     comm_stage = 9;
@@ -408,21 +451,17 @@ double **FixFictitiousStress::nucleus_offsets(int *col)
     comm_stage = 0;
     nuc_ncalls = neighbor->ncalls;
   }
-  if (!nuc_ok) return nullptr;
-  nuc_step = 1;
-  *col = MI_P;
-  return minv;
 }
 
 // the per-bond data of the force pass: facet data (force average, lsq::NFACET per bond)
-// or the symmetric form's (lsq::sym::NBOND per bond)
+// or the symmetric form's rows (lsq::sym::NSROW per bond)
 void FixFictitiousStress::grow_facets()
 {
   const int nb = neighbor->nbondlist;
   if (nb <= maxfacets) return;
   maxfacets = nb + nb / 4 + 16;
   memory->destroy(facets);
-  memory->create(facets, maxfacets, fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET,
+  memory->create(facets, maxfacets, fmode == FORCE_SYMMETRIC ? lsq::sym::NSROW : lsq::NFACET,
                  "fictitious-stress:facets");
 }
 
@@ -662,6 +701,12 @@ void FixFictitiousStress::pre_reverse(int /*eflag*/, int vflag)
   if (fmode == FORCE_SYMMETRIC) {
     compute_symmetric();
     const int v = vflag_global;
+    if (fused_springs) {
+      // the bond style's springs and this fix's forces in one pass over the bonds
+      fused_springs = 0;
+      bond->springs_and_symmetric(ts, tsc, sf, facets, virial, v);
+      return;
+    }
     if (bond->fracture_on) {
       if (v) newton ? apply_symmetric<1, 1, 1>() : apply_symmetric<0, 1, 1>();
       else newton ? apply_symmetric<1, 0, 1>() : apply_symmetric<0, 0, 1>();
@@ -749,6 +794,16 @@ static inline void lsq_force_matrix(const double *R, double V, const double *Mi,
   for (int p = 0; p < 3; p++)
     for (int q = 0; q < 3; q++)
       T[3 * p + q] = sl[3 * p] * ml[q] + sl[3 * p + 1] * ml[3 + q] + sl[3 * p + 2] * ml[6 + q];
+}
+
+// T := T R (3x3, row-major)
+static inline void times_rotation(double *T, const double *R)
+{
+  double t[9];
+  for (int k = 0; k < 9; k++) t[k] = T[k];
+  for (int p = 0; p < 3; p++)
+    for (int q = 0; q < 3; q++)
+      T[3 * p + q] = t[3 * p] * R[q] + t[3 * p + 1] * R[3 + q] + t[3 * p + 2] * R[6 + q];
 }
 
 static inline void to_voigt(const double *t, double *v)
@@ -916,8 +971,9 @@ void FixFictitiousStress::compute_nuclei()
     comm_stage = 10;
     comm->reverse_comm(this);
   }
+  const int nc = nuc_col();
   for (int i = 0; i < nlocal; i++)
-    for (int k = 0; k < 3; k++) minv[i][MI_P + k] = accm[i][1 + k];
+    for (int k = 0; k < 3; k++) minv[i][nc + k] = accm[i][1 + k];
   comm_stage = 9;
   comm->forward_comm(this);
   comm_stage = 0;
@@ -926,8 +982,8 @@ void FixFictitiousStress::compute_nuclei()
   each_intact([&](int a, int b, const double *rec) {
     const double ih = 1.0 / rec[REC_H];
     for (int k = 0; k < 3; k++) {
-      dmax = MAX(dmax, fabs(minv[a][MI_P + k] - rec[REC_PA + k]) * ih);
-      dmax = MAX(dmax, fabs(minv[b][MI_P + k] - rec[REC_PB + k]) * ih);
+      dmax = MAX(dmax, fabs(minv[a][nc + k] - rec[REC_PA + k]) * ih);
+      dmax = MAX(dmax, fabs(minv[b][nc + k] - rec[REC_PB + k]) * ih);
     }
   });
   double delta = 0.0;
@@ -936,6 +992,7 @@ void FixFictitiousStress::compute_nuclei()
   nuc_valid = 1;
   nuc_natoms = atom->natoms;
   cache_ok = 0;    // C for these offsets, this step
+  srow_ok = 0;     // (symmetric form) the rows' reference vectors for them
 }
 
 /* ----------------------------------------------------------------------
@@ -1177,6 +1234,7 @@ void FixFictitiousStress::setup_weights(int after_rupture)
   memory->destroy(wbuf);
   wbuf = nullptr;
   hist->post_neighbor();
+  srow_ok = 0;    // the rows hold the weights
 
   if (comm->me == 0 && !after_rupture)
     utils::logmesg(lmp, "Fix fictitious-stress {}: estimator weights of {} grains ({} without "
@@ -1215,19 +1273,28 @@ void FixFictitiousStress::resolve_after_ruptures()
   if (slivers)
     for (int i = 0; i < nall; i++)
       for (int k = 0; k < NACCM; k++) accm[i][k] = 0.0;
+  // (the rows and nuclei of this step's pass 1, which hold the old weights)
+  double **rows = facets;
+  int ns = 0;
+  const double *XN = lab_nuclei(ns);
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     int a = bondlist[n][0], b = bondlist[n][1];
     if (!(mask[a] & mask[b] & groupbit)) continue;
     record::order_ends(tag, a, b);
     const double *rec = bondstore[n];
-    // the lab-frame sums of pass 1 over this bond, whatever its state (into the pass-2
-    // columns, which pass 2 zeroes before it uses them; row: scratch)
-    double nla[3], row[lsq::sym::NBOND];
-    rbsn::matvec(rot[a], rec + REC_N, nla);
-    lsq::sym::lab_bond(rec, nla, x[a], x[b], rot[a], rot[b],
-                       (newton || a < nlocal) ? acc[a] + SYM_S : nullptr,
-                       (newton || b < nlocal) ? acc[b] + SYM_S : nullptr, row);
+    // the sums of pass 1 over this bond, whatever its state (into the pass-2 columns,
+    // which pass 2 zeroes before it uses them)
+    double nra[3], nrb[3];
+    const double *NA = nra, *NB = nrb;
+    if (XN) {
+      NA = XN + (bigint) ns * a;
+      NB = XN + (bigint) ns * b;
+    } else
+      lsq::sym::record_nuclei(rec, x[a], x[b], rot[a], rot[b], nra, nrb);
+    lsq::sym::tally_ends(rows[n], NA, NB, rot[a], rot[b],
+                         (newton || a < nlocal) ? acc[a] + SYM_S : nullptr,
+                         (newton || b < nlocal) ? acc[b] + SYM_S : nullptr);
     if (slivers) {
       auto weighted = [&](int base) {
         return rec[base] != 0.0 || rec[base + 1] != 0.0 || rec[base + 2] != 0.0;
@@ -1339,15 +1406,17 @@ bool FixFictitiousStress::sliver_energy(int i, const double *TL, const double *M
 }
 
 /* ----------------------------------------------------------------------
-   symmetric form, a grain with shared weights: from its lab-frame sums SG =
-   R S R^T the lab strain e, the stress sl (the axis rotated, R a) and the
-   energy V/2 e : sl (returned)
+   symmetric form, a grain with shared weights: from its sums T = sum u (x) g
+   (lab (x) body; LDEM::lsq::sym) the lab strain e = sym(T R^T) / V, the
+   stress sl (the axis rotated, R a) and the energy V/2 e : sl (returned)
 ------------------------------------------------------------------------- */
 
-double FixFictitiousStress::shared_stress(int i, const double *SG, const double *R, double *e,
+double FixFictitiousStress::shared_stress(int i, const double *T, const double *R, double *e,
                                           double *sl) const
 {
   const double V = avec->volume[i], iV = 0.5 / V;
+  double SG[9];
+  lsq::sym::lab_sums(T, R, SG);
   for (int p = 0; p < 3; p++)
     for (int q = 0; q < 3; q++) e[3 * p + q] = iV * (SG[3 * p + q] + SG[3 * q + p]);
   double al[3];
@@ -1359,9 +1428,82 @@ double FixFictitiousStress::shared_stress(int i, const double *SG, const double 
 }
 
 /* ----------------------------------------------------------------------
+   symmetric form: the rows of the bonds (LDEM::lsq::sym::make_row), made
+   again after a neighbour build, a change of the weights or of the
+   nuclei; the facets' states again after ruptures.  Local work only: the
+   nuclei the rows need (refresh_nuclei, all ranks) are made before.
+------------------------------------------------------------------------- */
+
+double **FixFictitiousStress::sym_rows()
+{
+  double **bondstore = bond->history()->bondstore;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nuc = nuc_valid && nuc_ok;
+  if (!srow_ok || srow_n != nbondlist || srow_ncalls != neighbor->ncalls ||
+      srow_src != bondstore || srow_nuc != nuc) {
+    grow_facets();
+    tagint *tag = atom->tag;
+    const int nc = nuc_col();
+    for (int n = 0; n < nbondlist; n++) {
+      if (bondlist[n][2] <= 0) continue;
+      int a = bondlist[n][0], b = bondlist[n][1];
+      const bool swapped = record::order_ends(tag, a, b);
+      const double *rec = bondstore[n];
+      double dA[3], dB[3];
+      for (int k = 0; k < 3; k++) {
+        dA[k] = nuc ? minv[a][nc + k] - rec[REC_PA + k] : 0.0;
+        dB[k] = nuc ? minv[b][nc + k] - rec[REC_PB + k] : 0.0;
+      }
+      lsq::sym::make_row(rec, nuc ? dA : nullptr, nuc ? dB : nullptr, swapped ? -1.0 : 1.0,
+                         facets[n]);
+    }
+    srow_ok = 1;
+    srow_n = nbondlist;
+    srow_ncalls = neighbor->ncalls;
+    srow_src = bondstore;
+    srow_nuc = nuc;
+    srow_nbreak = bond->nbreak_local;
+  } else if (srow_nbreak != bond->nbreak_local) {
+    for (int n = 0; n < nbondlist; n++)
+      if (bondlist[n][2] > 0) facets[n][lsq::sym::SR_STATE] = bondstore[n][REC_STATE];
+    srow_nbreak = bond->nbreak_local;
+  }
+  return facets;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form: the lab-frame nuclei of this step (local grains and
+   ghosts), where the rows are made for the grains' nuclei: the bond
+   style's rotations from column 9 if its loop made them for this fix this
+   step, else this fix's own (the same arithmetic); nullptr where the rows
+   take the records' nuclei
+------------------------------------------------------------------------- */
+
+const double *FixFictitiousStress::lab_nuclei(int &stride)
+{
+  if (!srow_nuc) return nullptr;
+  double **rot = bond->rotations();
+  if (nuc_step) {
+    stride = BondRBSNAniso::NROT;
+    return rot[0] + 9;
+  }
+  const int nall = atom->nlocal + atom->nghost;
+  double **x = atom->x;
+  const int nc = nuc_col();
+  for (int i = 0; i < nall; i++) {
+    double v[3];
+    rbsn::matvec(rot[i], minv[i] + nc, v);
+    for (int k = 0; k < 3; k++) xnuc[i][k] = x[i][k] + v[k];
+  }
+  stride = 3;
+  return xnuc[0];
+}
+
+/* ----------------------------------------------------------------------
    symmetric form, pass 1 in this fix's own loop (when the bond loop did not
    make it, or the weights changed after it did): the same sums in the same
-   order as BondRBSNAniso's fused loop
+   order as BondRBSNAniso's loop
 ------------------------------------------------------------------------- */
 
 void FixFictitiousStress::symmetric_pass1()
@@ -1370,31 +1512,32 @@ void FixFictitiousStress::symmetric_pass1()
   const int nall = nlocal + atom->nghost;
   const int newton = force->newton_bond;
   double **x = atom->x;
-  tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
   const int *mask = atom->mask;
   const int nbondlist = neighbor->nbondlist;
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
-  const int frac = bond->fracture_on;
-  grow_facets();
+  refresh_nuclei();
+  double **rows = sym_rows();
+  int ns = 0;
+  const double *XN = lab_nuclei(ns);
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
-    if (bondlist[n][2] <= 0) {
-      facets[n][lsq::sym::BOND_SIGN] = 0.0;
-      continue;
-    }
+    if (bondlist[n][2] <= 0) continue;
+    const double *r = rows[n];
     int a = bondlist[n][0], b = bondlist[n][1];
-    const bool swapped = record::order_ends(tag, a, b);
-    const double *rec = bondstore[n];
-    double nla[3];
-    rbsn::matvec(rot[a], rec + REC_N, nla);
-    lsq::sym::lab_tally(rec, nla, mask[a] & groupbit, mask[b] & groupbit,
-                        frac && rec[REC_STATE] != BOND_INTACT, x[a], x[b], rot[a], rot[b],
-                        (newton || a < nlocal) ? acc[a] : nullptr,
-                        (newton || b < nlocal) ? acc[b] : nullptr, swapped ? -1.0 : 1.0,
-                        facets[n]);
+    if (r[lsq::sym::SR_SIGN] < 0.0) std::swap(a, b);
+    double nra[3], nrb[3];
+    const double *NA = nra, *NB = nrb;
+    if (XN) {
+      NA = XN + (bigint) ns * a;
+      NB = XN + (bigint) ns * b;
+    } else
+      lsq::sym::record_nuclei(bondstore[n], x[a], x[b], rot[a], rot[b], nra, nrb);
+    lsq::sym::tally(r, mask[a] & groupbit, mask[b] & groupbit, NA, NB, rot[a], rot[b],
+                    (newton || a < nlocal) ? acc[a] : nullptr,
+                    (newton || b < nlocal) ? acc[b] : nullptr);
   }
   if (newton) {
     comm_stage = 2;
@@ -1496,9 +1639,12 @@ void FixFictitiousStress::compute_symmetric()
   double erel = 0.0;    // energy released by this step's re-solves (old minus new)
   for (int i = 0; i < nlocal; i++) {
     double *T = ts[i];
-    for (int k = 0; k < NTS; k++) T[k] = 0.0;
+    for (int k = 0; k < NTS_FWD; k++) T[k] = 0.0;
     for (int k = 0; k < 6; k++) sf[i][k] = 0.0;
-    if (!(mask[i] & groupbit)) continue;
+    if (!(mask[i] & groupbit)) {
+      T[TS_MODE] = EST_OUT;
+      continue;
+    }
     if (resolved && solved[i]) erel += wold[i];
     const double *A = acc[i];
     const double V = avec->volume[i];
@@ -1529,18 +1675,21 @@ void FixFictitiousStress::compute_symmetric()
         if (sliver_energy(i, A + SYM_S, A + SYM_S + 9, R, tsc[i], wc)) {
           wi += wc;
           est = EST_SURF;
+          times_rotation(tsc[i], R);    // for the body-frame least-squares vectors
         }
       }
     }
     elocal += wi;
     if (resolved && solved[i]) erel -= wi;
     // the fictitious stress in the lab frame (sf: the facet tractions of the rupture
-    // check), and T = sigma (lab), or sigma R V M^-1 R^T for least squares
+    // check), and T = sigma (lab), or sigma R V M^-1 R^T for least squares, times R: the
+    // force pass applies it to the body-frame weights
     to_voigt(sl, sf[i]);
     if (est == EST_SHARED || est == EST_SURF) {
       for (int k = 0; k < 9; k++) T[k] = sl[k];
     } else
       lsq_force_matrix(R, V, Mi, sl, T);
+    times_rotation(T, R);
     T[TS_MODE] = est;
   }
   nskipped = skipped;
@@ -1552,70 +1701,43 @@ void FixFictitiousStress::compute_symmetric()
   }
   fwd_sigma = frac;
   comm->forward_comm(this);    // ts: 10 values per grain (+ 6 of sf with fracture)
+  // the positions and nuclei for the force pass
+  const int nall2 = atom->nlocal + atom->nghost;
+  int ns = 0;
+  const double *XN = lab_nuclei(ns);
+  for (int i = 0; i < nall2; i++) {
+    double *T = ts[i];
+    for (int k = 0; k < 3; k++) {
+      T[TS_X + k] = x[i][k];
+      T[TS_NUC + k] = XN ? XN[(bigint) ns * i + k] : 0.0;
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
-   the two force pairs of a bond (symmetric form), lab frame: F1 = T_A R_A g_A
-   from A's energy acts on A at B's nucleus NB (and -F1 on B there); F2 =
-   T_B R_B g_B from B's energy acts on B at A's nucleus NA (and -F2 on A)
+   symmetric form, the force pass in this fix's own loop (where the bond
+   style's springs were made in its loop already): each bond's two force
+   pairs (LDEM::lsq::sym::force_pair) from the grains' T' and the bond's row
 ------------------------------------------------------------------------- */
-
-inline void FixFictitiousStress::symmetric_pair(int n, int a, int b, double *F1, double *F2,
-                                                double *NA, double *NB) const
-{
-  double **x = atom->x;
-  double **rot = bond->rotations();
-  const double *rec = bond->history()->bondstore[n];
-  const double *Ta = ts[a], *Tb = ts[b];
-  double gb[3], gl[3];
-  auto one = [&](const double *T, const double *R, double *F) {
-    rbsn::matvec(R, gb, gl);
-    for (int k = 0; k < 3; k++) F[k] = T[3 * k] * gl[0] + T[3 * k + 1] * gl[1] + T[3 * k + 2] * gl[2];
-  };
-  // each end's weight vector: its shared weights, or w d0 = A n for least squares; a
-  // grain with the sliver term has both, the second with its own matrix tsc
-  const double lsa[3] = {rec[REC_AREA] * rec[REC_N], rec[REC_AREA] * rec[REC_N + 1],
-                         rec[REC_AREA] * rec[REC_N + 2]};
-  const double lsb[3] = {-rec[REC_AREA] * rec[REC_NB], -rec[REC_AREA] * rec[REC_NB + 1],
-                         -rec[REC_AREA] * rec[REC_NB + 2]};
-  auto end = [&](const double *T, int mode, const double *gw, const double *lsw,
-                 const double *Tc, const double *R, double *F) {
-    for (int k = 0; k < 3; k++) gb[k] = (mode == EST_LSQ ? lsw : gw)[k];
-    one(T, R, F);
-    if (mode == EST_SURF) {
-      double Fc[3];
-      for (int k = 0; k < 3; k++) gb[k] = lsw[k];
-      one(Tc, R, Fc);
-      for (int k = 0; k < 3; k++) F[k] += Fc[k];
-    }
-  };
-  end(Ta, (int) Ta[TS_MODE], rec + REC_GA, lsa, tsc ? tsc[a] : nullptr, rot[a], F1);
-  end(Tb, (int) Tb[TS_MODE], rec + REC_GB, lsb, tsc ? tsc[b] : nullptr, rot[b], F2);
-  rbsn::matvec(rot[a], rec + REC_PA, NA);
-  rbsn::matvec(rot[b], rec + REC_PB, NB);
-  for (int k = 0; k < 3; k++) {
-    NA[k] += x[a][k];
-    NB[k] += x[b][k];
-  }
-}
 
 template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symmetric()
 {
   using namespace lsq::sym;
   double **bondstore = bond->history()->bondstore;
   double **rot = bond->rotations();
-  double **x = atom->x;
   double **f = atom->f;
   double **torque = atom->torque;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
-  double **bd = facets;    // per bond, from pass 1 (BOND_*: nuclei, rotated weights, normal)
+  double **rows = facets;    // this step's (sym_rows)
   constexpr int PREFETCH = 6;
   if (nbondlist == 0) return;
-  // the per-grain rows by index arithmetic (contiguous arrays), as in apply_forces
-  const rbsn::Rows<double> X{x[0], 3}, FF{f[0], 3}, TQ{torque[0], 3};
-  const rbsn::Rows<const double> TS{ts[0], NTS}, SF{sf[0], 6};
+  const int nuc = srow_nuc;
+  // the per-grain rows by index arithmetic (contiguous arrays), as in apply_forces: ts
+  // holds each grain's T', estimator, position and nucleus
+  const rbsn::Rows<double> FF{f[0], 3}, TQ{torque[0], 3};
+  const rbsn::Rows<const double> TS{ts[0], NTS}, SF{sf[0], 6}, RM{rot[0], BondRBSNAniso::NROT};
 
   for (int n = 0; n < nbondlist; n++) {
     if (n + PREFETCH < nbondlist) {
@@ -1623,86 +1745,52 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
       for (int e = 0; e < 2; e++) {
         const int j = bp[e];
         TS.prefetch(j);
-        X.prefetch(j);
         FF.prefetch<1>(j);
         TQ.prefetch<1>(j);
       }
-      // and the bond's own row (two cache lines) of the data pass 1 left
-      __builtin_prefetch(bd[n + PREFETCH]);
-      __builtin_prefetch(bd[n + PREFETCH] + 8);
+      __builtin_prefetch(rows[n + PREFETCH]);
+      __builtin_prefetch(rows[n + PREFETCH] + 8);
     }
-    const double *r = bd[n];
-    const double sg = r[BOND_SIGN];
-    if (sg == 0.0) continue;
+    if (bondlist[n][2] <= 0) continue;
+    const double *r = rows[n];
     int a = bondlist[n][0], b = bondlist[n][1];
-    if (sg < 0.0) std::swap(a, b);    // a: the record's A
+    if (r[SR_SIGN] < 0.0) std::swap(a, b);    // a: the record's A
     const double *Ta = TS(a), *Tb = TS(b);
-    // the weight vectors (lab): the shared ones from pass 1, or A n for least squares
-    // (a grain with the sliver term, EST_SURF, has both: the shared ones with T, A n with
-    // its matrix tsc)
-    const double *gA = r + BOND_GA, *gB = r + BOND_GB;
-    const int modeA = (int) Ta[TS_MODE], modeB = (int) Tb[TS_MODE];
-    double wA[3], wB[3];
-    if (modeA == EST_LSQ || modeA == EST_SURF) {
-      const double area = bondstore[n][REC_AREA];
-      for (int k = 0; k < 3; k++) wA[k] = area * r[BOND_N + k];
-      if (modeA == EST_LSQ) gA = wA;
-    }
-    if (modeB == EST_LSQ || modeB == EST_SURF) {
-      const double *rec = bondstore[n];
-      rbsn::matvec(rot[b], rec + REC_NB, wB);
-      for (int k = 0; k < 3; k++) wB[k] *= -rec[REC_AREA];
-      if (modeB == EST_LSQ) gB = wB;
-    }
-    // F1 = T_A g_A on A at B's nucleus (-F1 on B there); F2 = T_B g_B on B at A's nucleus
-    double F1[3], F2[3], F[3];
-    for (int k = 0; k < 3; k++) {
-      F1[k] = Ta[3 * k] * gA[0] + Ta[3 * k + 1] * gA[1] + Ta[3 * k + 2] * gA[2];
-      F2[k] = Tb[3 * k] * gB[0] + Tb[3 * k + 1] * gB[1] + Tb[3 * k + 2] * gB[2];
-    }
-    // the sliver term of a grain with slivers, through its least-squares vector
-    if (modeA == EST_SURF) {
-      const double *Tc = tsc[a];
-      for (int k = 0; k < 3; k++) F1[k] += Tc[3 * k] * wA[0] + Tc[3 * k + 1] * wA[1] + Tc[3 * k + 2] * wA[2];
-    }
-    if (modeB == EST_SURF) {
-      const double *Tc = tsc[b];
-      for (int k = 0; k < 3; k++) F2[k] += Tc[3 * k] * wB[0] + Tc[3 * k + 1] * wB[1] + Tc[3 * k + 2] * wB[2];
-    }
-    for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];    // on A
+    if (Ta[TS_MODE] < 0.0 || Tb[TS_MODE] < 0.0) continue;    // a grain outside the group
+    if (FRAC && r[SR_STATE] != BOND_INTACT) continue;
+    double F1[3], F2[3], F[3], tA[3], tB[3];
+    force_pair(r, bondstore[n], Ta, Tb, tsc ? tsc[0] + 9 * (bigint) a : nullptr,
+               tsc ? tsc[0] + 9 * (bigint) b : nullptr, F1, F2);
     // rupture on the total facet force, with the facet's share of the fictitious stress
     // A (sigma_A + sigma_B)/2 . n (F also carries the neighbouring facets' interpolation).
     // A facet that fails keeps its forces of this step, springs and fictitious: this
     // step's energy function includes it (the weights are re-solved at the next step)
     if (FRAC) {
-      const double *nl = r + BOND_N;
-      const double *Sa = SF(a), *Sb = SF(b), h = 0.5 * bondstore[n][REC_AREA];
-      double Fc[3];
-      Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
-      Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
-      Fc[2] = h * ((Sa[4] + Sb[4]) * nl[0] + (Sa[5] + Sb[5]) * nl[1] + (Sa[2] + Sb[2]) * nl[2]);
+      const double *rec = bondstore[n];
+      double nl[3], Fc[3];
+      rbsn::matvec(RM(a), rec + REC_N, nl);
+      facet_share(SF(a), SF(b), rec[REC_AREA], nl, Fc);
       bond->check_deferred(n, a, b, Fc);
     }
     // torques: F1 at B's nucleus, F2 at A's (levers and products before the stores)
-    const double *NA = r + BOND_NA, *NB = r + BOND_NB, *xa = X(a), *xb = X(b);
-    const double lab[3] = {NB[0] - xa[0], NB[1] - xa[1], NB[2] - xa[2]};
-    const double laa[3] = {NA[0] - xa[0], NA[1] - xa[1], NA[2] - xa[2]};
-    const double lbb[3] = {NB[0] - xb[0], NB[1] - xb[1], NB[2] - xb[2]};
-    const double lba[3] = {NA[0] - xb[0], NA[1] - xb[1], NA[2] - xb[2]};
-    double c1[3], c2[3], c3[3], c4[3];
-    rbsn::cross(lab, F1, c1);
-    rbsn::cross(laa, F2, c2);
-    rbsn::cross(lbb, F1, c3);
-    rbsn::cross(lba, F2, c4);
+    const double *xa = Ta + TS_X, *xb = Tb + TS_X;
+    double nra[3], nrb[3];
+    const double *NA = Ta + TS_NUC, *NB = Tb + TS_NUC;
+    if (!nuc) {
+      record_nuclei(bondstore[n], xa, xb, RM(a), RM(b), nra, nrb);
+      NA = nra;
+      NB = nrb;
+    }
+    pair_loads(F1, F2, xa, xb, NA, NB, F, tA, tB);
     if (NEWTON || a < nlocal) {
       double *fa = FF(a), *ta = TQ(a);
       for (int k = 0; k < 3; k++) fa[k] += F[k];
-      for (int k = 0; k < 3; k++) ta[k] += c1[k] - c2[k];
+      for (int k = 0; k < 3; k++) ta[k] += tA[k];
     }
     if (NEWTON || b < nlocal) {
       double *fb = FF(b), *tb = TQ(b);
       for (int k = 0; k < 3; k++) fb[k] -= F[k];
-      for (int k = 0; k < 3; k++) tb[k] += c4[k] - c3[k];
+      for (int k = 0; k < 3; k++) tb[k] += tB[k];
     }
     if (VFLAG) {
       const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
@@ -1719,7 +1807,7 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
 
 void FixFictitiousStress::tally_symmetric(double **S)
 {
-  tagint *tag = atom->tag;
+  using namespace lsq::sym;
   double **x = atom->x;
   int **bondlist = neighbor->bondlist;
   const int *mask = atom->mask;
@@ -1727,14 +1815,29 @@ void FixFictitiousStress::tally_symmetric(double **S)
   const int nlocal = atom->nlocal;
   const int newton = force->newton_bond;
   double **bondstore = bond->history()->bondstore;
+  double **rot = bond->rotations();
+  // the rows and nuclei of the last force evaluation (the stresses' and T's)
+  double **rows = sym_rows();
+  const int nc = nuc_col();
   double F1[3], F2[3], NA[3], NB[3];
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
-    if (!(mask[bondlist[n][0]] & mask[bondlist[n][1]] & groupbit)) continue;
-    if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
+    const double *r = rows[n];
     int a = bondlist[n][0], b = bondlist[n][1];
-    record::order_ends(tag, a, b);
-    symmetric_pair(n, a, b, F1, F2, NA, NB);
+    if (r[SR_SIGN] < 0.0) std::swap(a, b);
+    if (!(mask[a] & mask[b] & groupbit)) continue;
+    if (bondstore[n][REC_STATE] != BOND_INTACT) continue;
+    lsq::sym::force_pair(r, bondstore[n], ts[a], ts[b], tsc ? tsc[a] : nullptr,
+                         tsc ? tsc[b] : nullptr, F1, F2);
+    if (srow_nuc) {
+      rbsn::matvec(rot[a], minv[a] + nc, NA);
+      rbsn::matvec(rot[b], minv[b] + nc, NB);
+      for (int k = 0; k < 3; k++) {
+        NA[k] += x[a][k];
+        NB[k] += x[b][k];
+      }
+    } else
+      record_nuclei(bondstore[n], x[a], x[b], rot[a], rot[b], NA, NB);
     if (newton || a < nlocal) {
       rbsn::love_weber_tally(S[a], 1.0, F1, NB, x[a]);
       rbsn::love_weber_tally(S[a], -1.0, F2, NA, x[a]);
@@ -1988,7 +2091,7 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
   }
   if (comm_stage == 9) {
     for (int i = 0; i < n; i++)
-      for (int k = 0; k < 3; k++) buf[m++] = minv[list[i]][MI_P + k];
+      for (int k = 0; k < 3; k++) buf[m++] = minv[list[i]][nuc_col() + k];
     return m;
   }
   if (comm_stage == 8) {
@@ -2001,7 +2104,7 @@ int FixFictitiousStress::pack_forward_comm(int n, int *list, double *buf, int /*
   }
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = 0; i < n; i++)
-      for (int k = 0; k < NTS; k++) buf[m++] = ts[list[i]][k];
+      for (int k = 0; k < NTS_FWD; k++) buf[m++] = ts[list[i]][k];
     if (tsc)
       for (int i = 0; i < n; i++)
         for (int k = 0; k < 9; k++) buf[m++] = tsc[list[i]][k];
@@ -2036,7 +2139,7 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
   }
   if (comm_stage == 9) {
     for (int i = first; i < first + n; i++)
-      for (int k = 0; k < 3; k++) minv[i][MI_P + k] = buf[m++];
+      for (int k = 0; k < 3; k++) minv[i][nuc_col() + k] = buf[m++];
     return;
   }
   if (comm_stage == 8) {
@@ -2049,7 +2152,7 @@ void FixFictitiousStress::unpack_forward_comm(int n, int first, double *buf)
   }
   if (fmode == FORCE_SYMMETRIC) {
     for (int i = first; i < first + n; i++)
-      for (int k = 0; k < NTS; k++) ts[i][k] = buf[m++];
+      for (int k = 0; k < NTS_FWD; k++) ts[i][k] = buf[m++];
     if (tsc)
       for (int i = first; i < first + n; i++)
         for (int k = 0; k < 9; k++) tsc[i][k] = buf[m++];
@@ -2131,10 +2234,9 @@ double FixFictitiousStress::memory_usage()
 {
   return (double) nmax *
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
-       NMI + (fmode != FORCE_SYMMETRIC ? 1 : 0) + (fmode != FORCE_SYMMETRIC || slivers ? NACCM : 0) +
-       (tsc ? 9 : 0)) *
+       NMI + (fmode != FORCE_SYMMETRIC ? 1 : 3) + NACCM + (tsc ? 9 : 0)) *
       sizeof(double) +
-      (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NBOND : lsq::NFACET) *
+      (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NSROW : lsq::NFACET) *
       sizeof(double);
 }
 

@@ -103,7 +103,8 @@ class FixFictitiousStress : public Fix {
                       // M^-1 is out of date (LDEM::lsq ACCM_*)
   double **minv;      // per local grain (least-squares forms): M^-1 of its estimator (9),
                       // 1 if usable (1), the broken bonds it was made with (1); symmetric
-                      // form: the broken bonds its weights were made with (MI_WBROKEN);
+                      // form: the broken bonds its weights were made with (MI_WBROKEN),
+                      // the sliver tensor and the nucleus offset (3, also on ghosts);
                       // force average: the nucleus offset (3, also on ghosts) and C (9);
                       // moves with the grain (exchange, sort)
   double *stale;      // per grain: 1 where minv is out of date (this step's pass 2), or
@@ -120,10 +121,12 @@ class FixFictitiousStress : public Fix {
   double **sf;        // per grain: fictitious stress, lab frame, xx yy zz xy xz yz
   double **gl;        // per grain (compact form only): G (9) and axis (3) in the lab frame,
                       // 1 if the grain has an estimate (13 values)
-  double **ts;        // per grain (symmetric form): T (9, lab, row-major) and the estimator
-                      // used (1: shared weights, 2: least squares, 0: none)
-  double **tsc;       // per grain (symmetric form, slivers yes): the T of the sliver term
-                      // (lab, row-major), read where ts's mode is EST_SURF
+  double **ts;        // per grain (symmetric form): T' (9, row-major: the lab force of a
+                      // body-frame weight vector), the estimator used (LDEM::lsq::sym::EST_*),
+                      // and for the force pass the position and the lab-frame nucleus
+  double **tsc;       // per grain (symmetric form, slivers yes): the T' of the sliver term
+                      // (for the body-frame least-squares vectors), read where ts's mode is
+                      // EST_SURF
   double **wbuf;      // per grain, while the weights are handed to the bond records
   int comm_stage;     // what a communication carries: 0 the step's data, 1 the weights
                       // (setup), 2 and 4 the symmetric form's pass-1 and pass-2 sums,
@@ -136,13 +139,21 @@ class FixFictitiousStress : public Fix {
   bigint nlsq;        // this rank's grains with the least-squares estimate (symmetric form)
   double elocal;      // fictitious strain energy of this rank's grains (last step)
   double **facets;    // per bond, force average: facet point (3), area vector (3), sign
-                      // (lsq::NFACET); symmetric form: nuclei, rotated weights, normal,
-                      // sign (lsq::sym::NBOND); from the bond loop or the fix's pass 1
+                      // (lsq::NFACET), from the bond loop or the fix's pass 1; symmetric
+                      // form: the bonds' rows (lsq::sym::make_row, sym_rows)
   int maxfacets;
+  // symmetric form: the rows are made (0 after the weights or nuclei changed), for this
+  // bond list (its length, neighbour build and records), for the grains' nuclei (1) or
+  // the records' (0), with the facets' states of this count of the bond style's ruptures
+  int srow_ok, srow_n, srow_nuc;
+  bigint srow_ncalls, srow_nbreak;
+  double **srow_src;
+  double **xnuc;      // symmetric form: lab-frame nuclei, where the bond loop made none
   int fused_ready;    // the bond loop made this step's sums (begin_tally)
   int fused_facets;   // ... and the facet data
   int fused_springs;  // ... and left its springs to this step's pre_reverse
-  int nuc_valid;      // force average: the grains' nucleus offsets (minv, MI_P) are made
+  int nuc_valid;      // force average and symmetric: the grains' nucleus offsets (minv,
+                      // from nuc_col()) are made
   int nuc_ok;         // ... and every record's lie within NUC_TOL h of them
   int nuc_step;       // this step's sums are made from the grains' nuclei
   bigint nuc_natoms;  // the number of grains they were made for (a split changes it)
@@ -156,12 +167,16 @@ class FixFictitiousStress : public Fix {
   void compute_strain_and_stress();
   void update_lsq_cache();
   void compute_nuclei();
+  void refresh_nuclei();
+  int nuc_col() const;    // the column of minv with the nucleus offsets
   void reverse_range(int &k0, int &k1) const;
   // the array a reverse communication of this stage carries values of
   double **reverse_array() const { return (comm_stage == 5 || comm_stage == 10) ? accm : acc; }
   void setup_weights(int after_rupture = 0);
   void grow_facets();
   void broken_lists();
+  double **sym_rows();
+  const double *lab_nuclei(int &stride);
   void symmetric_pass1();
   void resolve_after_ruptures();
   double shared_stress(int i, const double *SG, const double *R, double *e, double *sl) const;
@@ -171,8 +186,6 @@ class FixFictitiousStress : public Fix {
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
   void tally_symmetric(double **S);
-  inline void symmetric_pair(int n, int a, int b, double *F1, double *F2, double *NA,
-                             double *NB) const;
   template <int FRAC> void dispatch(int newton, int vflag);
   template <int MODE, int FRAC> void dispatch_mode(int newton, int vflag);
   template <int NEWTON, int MODE, int VFLAG, int FRAC> void apply_forces();

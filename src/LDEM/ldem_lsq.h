@@ -13,6 +13,7 @@
 #ifndef LDEM_LSQ_H
 #define LDEM_LSQ_H
 
+#include "ldem_fracture.h"
 #include "ldem_rbsn.h"
 
 namespace LDEM {
@@ -248,75 +249,205 @@ namespace sym {
   static constexpr int ACC_SG = 0, ACC_BROKEN = 9, ACC_BAD = 10, NACC1 = 11, ACC_S = 11,
                        NACC = 29;
 
-  /* The sums in the lab frame, R S R^T = sum (R u) (x) (R g), as the bond loop makes them
-     (lab_tally), with u the change of the nucleus-to-nucleus vector seen from each end's
-     body frame (nucleus_jumps) and g the end's weights: R u = D - h R n for A's end and
-     -(D - h R_B n_B) for B's, R g the rotated weights.  The bond loop leaves per bond what the force pass needs (BOND_*,
-     lab frame): the two nuclei, the two rotated weight vectors, A's facet normal, and
-     BOND_SIGN (+1: the bond list's first grain is A, -1: it is B, 0: the fix does not act
-     on the bond), so that the force pass reads neither the records, nor the rotations,
-     nor the IDs. */
-  static constexpr int BOND_NA = 0, BOND_NB = 3, BOND_GA = 6, BOND_GB = 9, BOND_N = 12,
-                       BOND_SIGN = 15, NBOND = 16;
+  /* The first pass's sums in the mixed frame of the least-squares forms (above),
+       T = sum u (x) g,  SG = R S R^T = T R^T,
+     with u the change of the nucleus-to-nucleus vector seen from each end, lab frame, and g
+     the end's weights in its body frame: the weights need no rotation, and the grain
+     applies R^T once (lab_sums).  The force pass likewise multiplies the body weights by
+     T' = T_lab R, made once per grain.  Both passes read per bond only a row made by the
+     fix from the record (make_row, NSROW values) after each neighbour build and after the
+     weights change (two cache lines: weights, reference vectors, which ends have weights,
+     the facet's state and the bond's orientation; a grain with the least-squares estimate
+     and the rupture check read the normals and the area from the record), and the grains'
+     nuclei in the lab frame, X = x + R p, once per grain.
 
-  // an intact bond of two grains of the group (a: the smaller ID; nla: R_A n, the spring
-  // kernel's facet normal); out: the bond's row of the force pass's data (BOND_SIGN is the
-  // caller's)
-  LDEM_HOT void lab_bond(const double *rec, const double *nla, const double *xa,
-                         const double *xb, const double *Ra, const double *Rb, double *acc_a,
-                         double *acc_b, double *out)
+     The nuclei.  With D = X_B - X_A from the grains' nuclei (p: one record's offset, the
+     same on every rank; "Grain nuclei" above), each end's reference vector absorbs the
+     offsets delta = p - p_rec of the record's ends: with Q = R(q0) = R_A^T R_B of the
+     reference state,
+       u_A = D - R_A m_A,  m_A = h n_A - delta_A + Q delta_B,
+       u_B = R_B m_B - D,  m_B = h n_B + delta_B - Q^T delta_A,
+     which is D_rec - h R_A n_A (and h R_B n_B - D_rec) for every rigid motion, so no
+     stress at rest, and off by the relative rotation since the reference times delta
+     otherwise (delta: 1e-11 h on a 10^4-grain box).  The energy is then a function of the
+     nuclei and rotations whose exact gradient the force pass applies (each u depends on
+     D and on its own end's rotation only).  Where the records do not agree on a nucleus,
+     delta = 0 and the nuclei are the records' (record_nuclei, two rotations per bond). */
+  static constexpr int SR_GA = 0, SR_GB = 3, SR_MA = 6, SR_MB = 9, SR_OK = 12, SR_STATE = 13,
+                       SR_SIGN = 14, NSROW = 16;
+
+  // a bond's row from its record (dA, dB: the offsets delta of its ends, or nullptr for
+  // none; sign: +1 where the bond list's first grain is the record's A, else -1)
+  inline void make_row(const double *rec, const double *dA, const double *dB, double sign,
+                       double *r)
   {
-    double *NA = out + BOND_NA, *NB = out + BOND_NB, *gA = out + BOND_GA, *gB = out + BOND_GB;
+    const double h = rec[REC_H];
+    for (int k = 0; k < 3; k++) {
+      r[SR_GA + k] = rec[REC_GA + k];
+      r[SR_GB + k] = rec[REC_GB + k];
+      r[SR_MA + k] = h * rec[REC_N + k];
+      r[SR_MB + k] = h * rec[REC_NB + k];
+    }
+    if (dA && dB) {
+      double Q[9], v[3];
+      rbsn::quat_to_mat(rec + REC_Q0, Q);
+      rbsn::matvec(Q, dB, v);
+      for (int k = 0; k < 3; k++) {
+        r[SR_MA + k] += v[k] - dA[k];
+        r[SR_MB + k] += dB[k] - (Q[k] * dA[0] + Q[3 + k] * dA[1] + Q[6 + k] * dA[2]);
+      }
+    }
+    r[SR_OK] = (rec[REC_GOKA] == 1.0 ? 1.0 : 0.0) + (rec[REC_GOKB] == 1.0 ? 2.0 : 0.0);
+    r[SR_STATE] = rec[REC_STATE];
+    r[SR_SIGN] = sign;
+    r[NSROW - 1] = 0.0;
+  }
+
+  // a bond's two nuclei from its record, x + R p (lab frame)
+  inline void record_nuclei(const double *rec, const double *xa, const double *xb,
+                            const double *Ra, const double *Rb, double *NA, double *NB)
+  {
     rbsn::matvec(Ra, rec + REC_PA, NA);
     rbsn::matvec(Rb, rec + REC_PB, NB);
-    double D[3];
     for (int k = 0; k < 3; k++) {
       NA[k] += xa[k];
       NB[k] += xb[k];
-      D[k] = NB[k] - NA[k];
-      out[BOND_N + k] = nla[k];
     }
-    rbsn::matvec(Ra, rec + REC_GA, gA);
-    rbsn::matvec(Rb, rec + REC_GB, gB);
-    const double h = rec[REC_H];
+  }
+
+  // both ends of a bond of two grains of the group, whatever its state (row r, nuclei NA,
+  // NB): each end's T += u (x) g, or its count of ends without weights (ACC_BAD)
+  LDEM_HOT void tally_ends(const double *r, const double *NA, const double *NB,
+                           const double *Ra, const double *Rb, double *acc_a, double *acc_b)
+  {
+    const double D[3] = {NB[0] - NA[0], NB[1] - NA[1], NB[2] - NA[2]};
+    const int ok = (int) r[SR_OK];
     if (acc_a) {
-      if (rec[REC_GOKA] == 1.0) {
-        const double u[3] = {D[0] - h * nla[0], D[1] - h * nla[1], D[2] - h * nla[2]};
+      if (ok & 1) {
+        double m[3];
+        rbsn::matvec(Ra, r + SR_MA, m);
+        const double u[3] = {D[0] - m[0], D[1] - m[1], D[2] - m[2]};
+        const double *g = r + SR_GA;
         for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += u[p] * gA[q];
+          for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += u[p] * g[q];
       } else
         acc_a[ACC_BAD] += 1.0;
     }
     if (acc_b) {
-      if (rec[REC_GOKB] == 1.0) {
-        double nb[3];
-        rbsn::matvec(Rb, rec + REC_NB, nb);
-        const double u[3] = {h * nb[0] - D[0], h * nb[1] - D[1], h * nb[2] - D[2]};
+      if (ok & 2) {
+        double m[3];
+        rbsn::matvec(Rb, r + SR_MB, m);
+        const double u[3] = {m[0] - D[0], m[1] - D[1], m[2] - D[2]};
+        const double *g = r + SR_GB;
         for (int p = 0; p < 3; p++)
-          for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += u[p] * gB[q];
+          for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += u[p] * g[q];
       } else
         acc_b[ACC_BAD] += 1.0;
     }
   }
 
-  // one bond of the first pass in the lab frame (as tally; out: the bond's row, its sign
-  // 0 where the fix does not act on it)
-  inline void lab_tally(const double *rec, const double *nla, bool in_a, bool in_b, bool broken,
-                        const double *xa, const double *xb, const double *Ra, const double *Rb,
-                        double *acc_a, double *acc_b, double sign, double *out)
+  // one bond of the first pass (in_a, in_b: its grains are in the fix's group)
+  LDEM_HOT void tally(const double *r, bool in_a, bool in_b, const double *NA,
+                      const double *NB, const double *Ra, const double *Rb, double *acc_a,
+                      double *acc_b)
   {
     if (!(in_a && in_b)) {
       if (in_a && acc_a) acc_a[ACC_BAD] += 1.0;
       if (in_b && acc_b) acc_b[ACC_BAD] += 1.0;
-      out[BOND_SIGN] = 0.0;
-    } else if (broken) {
+    } else if (r[SR_STATE] != BOND_INTACT) {
+      // broken facets leave the sums; counted (a grain whose count changed is re-solved)
       if (acc_a) acc_a[ACC_BROKEN] += 1.0;
       if (acc_b) acc_b[ACC_BROKEN] += 1.0;
-      out[BOND_SIGN] = 0.0;
-    } else {
-      lab_bond(rec, nla, xa, xb, Ra, Rb, acc_a, acc_b, out);
-      out[BOND_SIGN] = sign;
+    } else
+      tally_ends(r, NA, NB, Ra, Rb, acc_a, acc_b);
+  }
+
+  /* The force pass.  Per grain (fix fictitious-stress's ts, local grains and ghosts): T'
+     (9, row-major: the lab force of a body-frame weight vector), the estimator (EST_*; a
+     grain outside the fix's group EST_OUT), and the position and lab-frame nucleus; the
+     first NTS_FWD values are forwarded, the rest made on each rank.  A bond's two force
+     pairs: F1 = T'_A g_A from A's energy acts on A at B's nucleus (and -F1 on B there), F2
+     = T'_B g_B from B's energy on B at A's nucleus (and -F2 on A); g is an end's
+     body-frame weights, or for least squares its vector A n (the record's normal and
+     area); a grain with the sliver term (EST_SURF) has both, the second with its own T'
+     (Tc). */
+  static constexpr int TS_MODE = 9, NTS_FWD = 10, TS_X = 10, TS_NUC = 13, NTS = 16;
+  enum { EST_OUT = -1, EST_NONE = 0, EST_SHARED = 1, EST_LSQ = 2, EST_SURF = 3 };
+
+  LDEM_HOT void force_pair(const double *r, const double *rec, const double *Ta,
+                           const double *Tb, const double *Tca, const double *Tcb, double *F1,
+                           double *F2)
+  {
+    auto apply = [](const double *T, const double *g, double *F) {
+      for (int k = 0; k < 3; k++)
+        F[k] = T[3 * k] * g[0] + T[3 * k + 1] * g[1] + T[3 * k + 2] * g[2];
+    };
+    auto add = [](const double *T, const double *g, double *F) {
+      for (int k = 0; k < 3; k++)
+        F[k] += T[3 * k] * g[0] + T[3 * k + 1] * g[1] + T[3 * k + 2] * g[2];
+    };
+    const int modeA = (int) Ta[TS_MODE], modeB = (int) Tb[TS_MODE];
+    if (modeA == EST_LSQ || modeA == EST_SURF) {
+      const double area = rec[REC_AREA];
+      const double w[3] = {area * rec[REC_N], area * rec[REC_N + 1], area * rec[REC_N + 2]};
+      if (modeA == EST_LSQ) apply(Ta, w, F1);
+      else {
+        apply(Ta, r + SR_GA, F1);
+        add(Tca, w, F1);
+      }
+    } else
+      apply(Ta, r + SR_GA, F1);
+    if (modeB == EST_LSQ || modeB == EST_SURF) {
+      const double area = -rec[REC_AREA];
+      const double w[3] = {area * rec[REC_NB], area * rec[REC_NB + 1], area * rec[REC_NB + 2]};
+      if (modeB == EST_LSQ) apply(Tb, w, F2);
+      else {
+        apply(Tb, r + SR_GB, F2);
+        add(Tcb, w, F2);
+      }
+    } else
+      apply(Tb, r + SR_GB, F2);
+  }
+
+  // the pair's loads: F on A (-F on B) and the torques on A and B, from the positions x
+  // and nuclei N of the two grains
+  LDEM_HOT void pair_loads(const double *F1, const double *F2, const double *xa,
+                           const double *xb, const double *NA, const double *NB, double *F,
+                           double *tA, double *tB)
+  {
+    // A: (N_B - x_A) x F1 - (N_A - x_A) x F2; B: (N_A - x_B) x F2 - (N_B - x_B) x F1, which
+    // is -tA - (x_A - x_B) x F (the pair has no moment)
+    const double lab[3] = {NB[0] - xa[0], NB[1] - xa[1], NB[2] - xa[2]};
+    const double laa[3] = {NA[0] - xa[0], NA[1] - xa[1], NA[2] - xa[2]};
+    const double dab[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
+    double c1[3], c2[3], c3[3];
+    for (int k = 0; k < 3; k++) F[k] = F1[k] - F2[k];
+    rbsn::cross(lab, F1, c1);
+    rbsn::cross(laa, F2, c2);
+    rbsn::cross(dab, F, c3);
+    for (int k = 0; k < 3; k++) {
+      tA[k] = c1[k] - c2[k];
+      tB[k] = -tA[k] - c3[k];
     }
+  }
+
+  // the facet's share of the fictitious stress, A (sigma_A + sigma_B)/2 . n (Voigt lab
+  // stresses, nl A's lab normal): what the rupture criteria add to the spring force
+  LDEM_HOT void facet_share(const double *Sa, const double *Sb, double area, const double *nl,
+                            double *Fc)
+  {
+    const double h = 0.5 * area;
+    Fc[0] = h * ((Sa[0] + Sb[0]) * nl[0] + (Sa[3] + Sb[3]) * nl[1] + (Sa[4] + Sb[4]) * nl[2]);
+    Fc[1] = h * ((Sa[3] + Sb[3]) * nl[0] + (Sa[1] + Sb[1]) * nl[1] + (Sa[5] + Sb[5]) * nl[2]);
+    Fc[2] = h * ((Sa[4] + Sb[4]) * nl[0] + (Sa[5] + Sb[5]) * nl[1] + (Sa[2] + Sb[2]) * nl[2]);
+  }
+
+  // a grain's lab-frame sums SG = T R^T
+  inline void lab_sums(const double *T, const double *R, double *SG)
+  {
+    for (int p = 0; p < 3; p++)
+      for (int q = 0; q < 3; q++)
+        SG[3 * p + q] = T[3 * p] * R[3 * q] + T[3 * p + 1] * R[3 * q + 1] + T[3 * p + 2] * R[3 * q + 2];
   }
 }    // namespace sym
 

@@ -273,7 +273,9 @@ def test_symmetric_after_ruptures(box, tmp_path):
     rbsn/fracture[5]; fictitious: the re-solves' change of the energy function, f_fs[5])
     has no trend over the 3000 undamped steps (1e-4, as without cracks), while the total
     without the released energy falls by more than 3e-3; between ruptures the forces are
-    the exact gradient.  2 ranks: the same ruptures, re-solves and energies (1e-9)."""
+    the exact gradient.  2 ranks: the same ruptures, re-solves and energies (1e-8: chaos
+    amplifies the summation order's round-off over 3000 steps; measured 2026-12-22 up to
+    2.1e-9, the released fictitious energy, a difference of two energies, the largest)."""
     d, data = box
     r1, rows1 = rupture_run(tmp_path, data)
     assert r1.returncode == 0, r1.output[-2000:]
@@ -287,7 +289,32 @@ def test_symmetric_after_ruptures(box, tmp_path):
     assert r2.returncode == 0, r2.output[-2000:]
     assert rows2.shape == rows1.shape and np.all(rows2[:, 1] == rows1[:, 1])
     assert np.all(rows2[:, 6] == rows1[:, 6])
-    assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-9, atol=1e-12 * rows1[0, 4])
+    assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-8, atol=1e-12 * rows1[0, 4])
+
+
+@pytest.mark.parametrize("extra", ["", "slivers yes"])
+def test_symmetric_fused_and_own_passes_agree(box, tmp_path, extra):
+    """With one fix the bond style makes the symmetric form's first pass and, after the
+    fix's per-grain step, the springs with the fix's forces in one pass over the bonds
+    (BondRBSNAniso::tally_sym, springs_and_symmetric); with a second fix (here on an empty
+    group) the fix makes its first pass and its forces in loops of its own, from its own
+    lab-frame nuclei (symmetric_pass1, apply_symmetric), and the bond loop the springs.
+    Both give the same ruptures, re-solves and energies through the run of
+    test_symmetric_after_ruptures (1e-8; measured 2026-12-22: 5.6e-9 at most, 1e-10 over
+    the first 300 steps, the rest chaos)."""
+    d, data = box
+    m = MATERIALS["asan"][0]
+    two = (f"{extra}\ngroup nobody empty\nfix fs2 nobody fictitious-stress {m['E1']} "
+           f"{m['E2']} {m['G12']} {m['nu12']} {m['nu23']} axis 0 0 1 force symmetric {extra}")
+    r1, rows1 = rupture_run(tmp_path, data, extra=extra)
+    assert r1.returncode == 0, r1.output[-2000:]
+    r2, rows2 = rupture_run(tmp_path, data, extra=two)
+    assert r2.returncode == 0, r2.output[-2000:]
+    assert rows2.shape == rows1.shape and rows1[-1, 1] >= 5
+    assert np.all(rows2[:, 1] == rows1[:, 1]) and np.all(rows2[:, 6] == rows1[:, 6])
+    early = rows1[:, 0] <= 300
+    assert np.allclose(rows2[early, 2:], rows1[early, 2:], rtol=1e-9, atol=1e-12 * rows1[0, 4])
+    assert np.allclose(rows2[:, 2:], rows1[:, 2:], rtol=1e-8, atol=1e-12 * rows1[0, 4])
 
 
 def test_symmetric_after_ruptures_with_slivers(box, tmp_path):
