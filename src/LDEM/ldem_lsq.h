@@ -317,8 +317,10 @@ namespace sym {
 
   // both ends of a bond of two grains of the group, whatever its state (row r, nuclei NA,
   // NB): each end's T += u (x) g, or its count of ends without weights (ACC_BAD)
-  LDEM_HOT void tally_ends(const double *r, const double *NA, const double *NB,
-                           const double *Ra, const double *Rb, double *acc_a, double *acc_b)
+  LDEM_HOT void tally_ends(const double *__restrict r, const double *__restrict NA,
+                           const double *__restrict NB, const double *__restrict Ra,
+                           const double *__restrict Rb, double *__restrict acc_a,
+                           double *__restrict acc_b)
   {
     const double D[3] = {NB[0] - NA[0], NB[1] - NA[1], NB[2] - NA[2]};
     const int ok = (int) r[SR_OK];
