@@ -748,8 +748,7 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
         }
       } else {
         const char *r = (const char *) bondstore[n + PREFETCH_REC];
-        constexpr int bytes = FICT == 3 ? 384 : 320;
-        for (int l = 0; l < bytes; l += 64) __builtin_prefetch(r + l);
+        for (int l = 0; l < 320; l += 64) __builtin_prefetch(r + l);
       }
     }
     const int type = bondlist[n][2];
@@ -831,12 +830,9 @@ template <int NEWTON, int EVFLAG, int FRAC, int FICT> void BondRBSNAniso::eval()
       // from the fix's row of the bond and the grains' nuclei
       const double *r = ffacet[n];
       double nra[3], nrb[3];
-      const double *NA = RM(a) + 9, *NB = RM(b) + 9;
-      if (!fs_nuc) {
-        lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
-        NA = nra;
-        NB = nrb;
-      }
+      const double *NA, *NB;
+      lsq::sym::bond_nuclei(fs_nuc ? rotmat[0] + 9 : nullptr, NROT, a, b, bondstore[n], X(a),
+                            X(b), RM(a), RM(b), nra, nrb, NA, NB);
       lsq::sym::tally(r, mask[a] & fbit, mask[b] & fbit, NA, NB, RM(a), RM(b),
                       (NEWTON || a < nlocal) ? AC(a) : nullptr,
                       (NEWTON || b < nlocal) ? AC(b) : nullptr);
@@ -893,16 +889,7 @@ template <int NEWTON, int NUC, int FRAC> void BondRBSNAniso::tally_only()
   const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
   constexpr int PREFETCH = 16, PREFETCH_REC = 32;
   for (int n = 0; n < nbondlist; n++) {
-    if (n + PREFETCH < nbondlist) {
-      const int *bp = bondlist[n + PREFETCH];
-      for (int e = 0; e < 2; e++) {
-        const int j = bp[e];
-        RM.prefetch(j);
-        if (!NUC) X.prefetch(j);
-        AC.prefetch<1>(j);
-        __builtin_prefetch(mask + j);
-      }
-    }
+    if (n + PREFETCH < nbondlist) prefetch_sum_rows<NUC>(bondlist[n + PREFETCH], X, RM, AC, mask);
     if (n + PREFETCH_REC < nbondlist) {
       // the values read: one line of the tally rows, or a whole record
       const char *r = (const char *) rec_of[n + PREFETCH_REC];
@@ -950,16 +937,7 @@ template <int NEWTON, int NUC> void BondRBSNAniso::tally_sym()
   const int *EN = ends[0];    // (a, b) of bond n at EN[2n] (refresh_hot made them)
   constexpr int PREFETCH = 16, PREFETCH_REC = 32;
   for (int n = 0; n < nbondlist; n++) {
-    if (n + PREFETCH < nbondlist) {
-      const int *bp = bondlist[n + PREFETCH];
-      for (int e = 0; e < 2; e++) {
-        const int j = bp[e];
-        RM.prefetch(j);
-        if (!NUC) X.prefetch(j);
-        AC.prefetch<1>(j);
-        __builtin_prefetch(mask + j);
-      }
-    }
+    if (n + PREFETCH < nbondlist) prefetch_sum_rows<NUC>(bondlist[n + PREFETCH], X, RM, AC, mask);
     if (n + PREFETCH_REC < nbondlist) {
       __builtin_prefetch(rows[n + PREFETCH_REC]);
       __builtin_prefetch(rows[n + PREFETCH_REC] + 8);
@@ -967,12 +945,9 @@ template <int NEWTON, int NUC> void BondRBSNAniso::tally_sym()
     if (bondlist[n][2] <= 0) continue;
     const int a = EN[2 * n], b = EN[2 * n + 1];
     double nra[3], nrb[3];
-    const double *NA = RM(a) + 9, *NB = RM(b) + 9;
-    if (!NUC) {
-      lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
-      NA = nra;
-      NB = nrb;
-    }
+    const double *NA, *NB;
+    lsq::sym::bond_nuclei(NUC ? rotmat[0] + 9 : nullptr, NROT, a, b, bondstore[n], X(a), X(b),
+                          RM(a), RM(b), nra, nrb, NA, NB);
     lsq::sym::tally(rows[n], mask[a] & fbit, mask[b] & fbit, NA, NB, RM(a), RM(b),
                     (NEWTON || a < nlocal) ? AC(a) : nullptr,
                     (NEWTON || b < nlocal) ? AC(b) : nullptr);
@@ -1089,39 +1064,17 @@ void BondRBSNAniso::eval_symmetric(double **ts, double **tsc, double **sf, doubl
         double F1[3], F2[3], nra[3], nrb[3];
         force_pair(rows[n], rec, Ta, Tb, tsc ? tsc[0] + 9 * (bigint) a : nullptr,
                    tsc ? tsc[0] + 9 * (bigint) b : nullptr, F1, F2);
-        const double *NA = Ta + TS_NUC, *NB = Tb + TS_NUC;
-        if (!NUC) {
-          lsq::sym::record_nuclei(bondstore[n], X(a), X(b), RM(a), RM(b), nra, nrb);
-          NA = nra;
-          NB = nrb;
-        }
+        const double *NA, *NB;
+        bond_nuclei(NUC ? ts[0] + TS_NUC : nullptr, NTS, a, b, bondstore[n], X(a), X(b), RM(a),
+                    RM(b), nra, nrb, NA, NB);
         pair_loads(F1, F2, X(a), X(b), NA, NB, Ff, tfa, tfb);
       }
     }
-    if (NEWTON || a < nlocal) {
-      double *fa = FF(a), *ta = TQ(a);
-      for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
-      for (int k = 0; k < 3; k++) ta[k] += TA[k] + tfa[k];
+    for (int k = 0; k < 3; k++) {
+      TA[k] += tfa[k];
+      TB[k] += tfb[k];
     }
-    if (NEWTON || b < nlocal) {
-      double *fb = FF(b), *tb = TQ(b);
-      for (int k = 0; k < 3; k++) fb[k] -= F[k] + Ff[k];
-      for (int k = 0; k < 3; k++) tb[k] += TB[k] + tfb[k];
-    }
-    if (EVFLAG || VFLAG) {
-      const double *xa = X(a), *xb = X(b);
-      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
-      if (EVFLAG) ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], d[0], d[1], d[2]);
-      if (VFLAG) {
-        const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
-        v[0] += fr * d[0] * Ff[0];
-        v[1] += fr * d[1] * Ff[1];
-        v[2] += fr * d[2] * Ff[2];
-        v[3] += fr * d[0] * Ff[1];
-        v[4] += fr * d[0] * Ff[2];
-        v[5] += fr * d[1] * Ff[2];
-      }
-    }
+    end_loads<NEWTON, EVFLAG, VFLAG>(a, b, nlocal, X, FF, TQ, F, Ff, TA, TB, ebond, v);
   }
   if (VFLAG)
     for (int k = 0; k < 6; k++) fvirial[k] += v[k];
@@ -1239,30 +1192,7 @@ void BondRBSNAniso::eval_traction(double **sf, int fbit, double *fvirial)
         }
       }
     }
-    if (NEWTON || a < nlocal) {
-      double *fa = FF(a), *ta = TQ(a);
-      for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
-      for (int k = 0; k < 3; k++) ta[k] += TA[k];
-    }
-    if (NEWTON || b < nlocal) {
-      double *fb = FF(b), *tb = TQ(b);
-      for (int k = 0; k < 3; k++) fb[k] -= F[k] + Ff[k];
-      for (int k = 0; k < 3; k++) tb[k] += TB[k];
-    }
-    if (EVFLAG || VFLAG) {
-      const double *xa = X(a), *xb = X(b);
-      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
-      if (EVFLAG) ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], d[0], d[1], d[2]);
-      if (VFLAG) {
-        const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
-        v[0] += fr * d[0] * Ff[0];
-        v[1] += fr * d[1] * Ff[1];
-        v[2] += fr * d[2] * Ff[2];
-        v[3] += fr * d[0] * Ff[1];
-        v[4] += fr * d[0] * Ff[2];
-        v[5] += fr * d[1] * Ff[2];
-      }
-    }
+    end_loads<NEWTON, EVFLAG, VFLAG>(a, b, nlocal, X, FF, TQ, F, Ff, TA, TB, ebond, v);
   }
   if (VFLAG)
     for (int k = 0; k < 6; k++) fvirial[k] += v[k];

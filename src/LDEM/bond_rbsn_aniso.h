@@ -205,6 +205,55 @@ class BondRBSNAniso : public Bond {
   template <int NEWTON, int NUC, int FRAC> void tally_only();
   template <int FRAC> void traction_dispatch(double **sf, int fbit, double *fvirial, int vflag);
   template <int NEWTON, int NUC> void tally_sym();
+  // the grains' rows that the passes making only the fix's sums read for a bond (bp: its
+  // bond-list entry; NUC: the nuclei from the rotations' rows, so no positions)
+  template <int NUC>
+  static void prefetch_sum_rows(const int *bp, const LDEM::rbsn::Rows<double> &X,
+                                const LDEM::rbsn::Rows<double> &RM,
+                                const LDEM::rbsn::Rows<double> &AC, const int *mask)
+  {
+    for (int e = 0; e < 2; e++) {
+      const int j = bp[e];
+      RM.prefetch(j);
+      if (!NUC) X.prefetch(j);
+      AC.prefetch<1>(j);
+      __builtin_prefetch(mask + j);
+    }
+  }
+  // a bond's loads in the passes with the fix's forces: F + Ff on A and -(F + Ff) on B
+  // with the torques tA, tB; the spring's energy and virial (F: ev_tally_xyz) and the
+  // fix's virial v (Ff)
+  template <int NEWTON, int EVFLAG, int VFLAG>
+  inline void end_loads(int a, int b, int nlocal, const LDEM::rbsn::Rows<double> &X,
+                        const LDEM::rbsn::Rows<double> &FF, const LDEM::rbsn::Rows<double> &TQ,
+                        const double *F, const double *Ff, const double *tA, const double *tB,
+                        double ebond, double *v)
+  {
+    if (NEWTON || a < nlocal) {
+      double *fa = FF(a), *ta = TQ(a);
+      for (int k = 0; k < 3; k++) fa[k] += F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) ta[k] += tA[k];
+    }
+    if (NEWTON || b < nlocal) {
+      double *fb = FF(b), *tb = TQ(b);
+      for (int k = 0; k < 3; k++) fb[k] -= F[k] + Ff[k];
+      for (int k = 0; k < 3; k++) tb[k] += tB[k];
+    }
+    if (EVFLAG || VFLAG) {
+      const double *xa = X(a), *xb = X(b);
+      const double d[3] = {xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]};
+      if (EVFLAG) ev_tally_xyz(a, b, nlocal, NEWTON, ebond, F[0], F[1], F[2], d[0], d[1], d[2]);
+      if (VFLAG) {
+        const double fr = (NEWTON || (a < nlocal && b < nlocal)) ? 1.0 : 0.5;
+        v[0] += fr * d[0] * Ff[0];
+        v[1] += fr * d[1] * Ff[1];
+        v[2] += fr * d[2] * Ff[2];
+        v[3] += fr * d[0] * Ff[1];
+        v[4] += fr * d[0] * Ff[2];
+        v[5] += fr * d[1] * Ff[2];
+      }
+    }
+  }
   template <int NEWTON, int EVFLAG, int VFLAG, int FRAC, int NUC>
   void eval_symmetric(double **ts, double **tsc, double **sf, double **rows, double *fvirial);
   template <int NEWTON, int EVFLAG, int VFLAG, int FRAC>

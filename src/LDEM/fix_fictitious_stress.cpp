@@ -1286,12 +1286,8 @@ void FixFictitiousStress::resolve_after_ruptures()
     // the sums of pass 1 over this bond, whatever its state (into the pass-2 columns,
     // which pass 2 zeroes before it uses them)
     double nra[3], nrb[3];
-    const double *NA = nra, *NB = nrb;
-    if (XN) {
-      NA = XN + (bigint) ns * a;
-      NB = XN + (bigint) ns * b;
-    } else
-      lsq::sym::record_nuclei(rec, x[a], x[b], rot[a], rot[b], nra, nrb);
+    const double *NA, *NB;
+    lsq::sym::bond_nuclei(XN, ns, a, b, rec, x[a], x[b], rot[a], rot[b], nra, nrb, NA, NB);
     lsq::sym::tally_ends(rows[n], NA, NB, rot[a], rot[b],
                          (newton || a < nlocal) ? acc[a] + SYM_S : nullptr,
                          (newton || b < nlocal) ? acc[b] + SYM_S : nullptr);
@@ -1536,12 +1532,9 @@ void FixFictitiousStress::symmetric_pass1()
     int a = bondlist[n][0], b = bondlist[n][1];
     if (r[lsq::sym::SR_SIGN] < 0.0) std::swap(a, b);
     double nra[3], nrb[3];
-    const double *NA = nra, *NB = nrb;
-    if (XN) {
-      NA = XN + (bigint) ns * a;
-      NB = XN + (bigint) ns * b;
-    } else
-      lsq::sym::record_nuclei(bondstore[n], x[a], x[b], rot[a], rot[b], nra, nrb);
+    const double *NA, *NB;
+    lsq::sym::bond_nuclei(XN, ns, a, b, bondstore[n], x[a], x[b], rot[a], rot[b], nra, nrb, NA,
+                          NB);
     lsq::sym::tally(r, mask[a] & groupbit, mask[b] & groupbit, NA, NB, rot[a], rot[b],
                     (newton || a < nlocal) ? acc[a] : nullptr,
                     (newton || b < nlocal) ? acc[b] : nullptr);
@@ -1782,12 +1775,9 @@ template <int NEWTON, int VFLAG, int FRAC> void FixFictitiousStress::apply_symme
     // torques: F1 at B's nucleus, F2 at A's (levers and products before the stores)
     const double *xa = Ta + TS_X, *xb = Tb + TS_X;
     double nra[3], nrb[3];
-    const double *NA = Ta + TS_NUC, *NB = Tb + TS_NUC;
-    if (!nuc) {
-      record_nuclei(bondstore[n], xa, xb, RM(a), RM(b), nra, nrb);
-      NA = nra;
-      NB = nrb;
-    }
+    const double *NA, *NB;
+    bond_nuclei(nuc ? ts[0] + TS_NUC : nullptr, NTS, a, b, bondstore[n], xa, xb, RM(a), RM(b),
+                nra, nrb, NA, NB);
     pair_loads(F1, F2, xa, xb, NA, NB, F, tA, tB);
     if (NEWTON || a < nlocal) {
       double *fa = FF(a), *ta = TQ(a);

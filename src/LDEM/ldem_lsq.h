@@ -315,6 +315,23 @@ namespace sym {
     }
   }
 
+  // a bond's two nuclei: the grains' (XN: rows of stride ns that hold them from their
+  // first value; nullptr: none), or its record's (into na and nb)
+  LDEM_HOT void bond_nuclei(const double *XN, long ns, int a, int b, const double *rec,
+                            const double *xa, const double *xb, const double *Ra,
+                            const double *Rb, double *na, double *nb, const double *&NA,
+                            const double *&NB)
+  {
+    if (XN) {
+      NA = XN + ns * a;
+      NB = XN + ns * b;
+    } else {
+      record_nuclei(rec, xa, xb, Ra, Rb, na, nb);
+      NA = na;
+      NB = nb;
+    }
+  }
+
   // both ends of a bond of two grains of the group, whatever its state (row r, nuclei NA,
   // NB): each end's T += u (x) g, or its count of ends without weights (ACC_BAD)
   LDEM_HOT void tally_ends(const double *__restrict r, const double *__restrict NA,
