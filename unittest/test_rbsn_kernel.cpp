@@ -650,6 +650,18 @@ TEST(RBSNKernel, GrainNucleiSumsAreTheRecordSums)
         EXPECT_GT(soff, 0.1 * delta * area);
         EXPECT_LT(serr, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
         EXPECT_LT(serr, 1e-3 * soff);
+        // and its least-squares sums (the sums of the grains without shared weights) from
+        // the same rows: the records' sums, to the same bounds
+        double LA0[9] = {0}, LB0[9] = {0}, LA1[9] = {0}, LB1[9] = {0};
+        tally_lsq(r0, srec, NA, NB, rA, rB, LA0, LB0);
+        tally_lsq(r1, srec, XA, XB, rA, rB, LA1, LB1);
+        double lerr = 0.0;
+        for (int k = 0; k < 9; k++) {
+          EXPECT_NEAR(LA0[k], TA[k], 1e-15 * h * area);
+          EXPECT_NEAR(LB0[k], TB[k], 1e-15 * h * area);
+          lerr = std::max({lerr, std::abs(LA1[k] - TA[k]), std::abs(LB1[k] - TB[k])});
+        }
+        EXPECT_LT(lerr, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
       }
     }
   }

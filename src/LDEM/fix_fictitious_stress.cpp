@@ -1298,7 +1298,7 @@ void FixFictitiousStress::resolve_after_ruptures()
       double *ta = (newton || a < nlocal) && weighted(REC_GA) ? accm[a] : nullptr;
       double *tb = (newton || b < nlocal) && weighted(REC_GB) ? accm[b] : nullptr;
       if (ta || tb) {
-        lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], nullptr, ta, tb);
+        lsq::sym::tally_lsq(rows[n], rec, NA, NB, rot[a], rot[b], ta, tb);
         lsq::tally_bond_m(rec, ta ? ta + 9 : nullptr, tb ? tb + 9 : nullptr);
       }
     }
@@ -1613,18 +1613,26 @@ void FixFictitiousStress::compute_symmetric()
     comm->forward_comm(this);    // the flags: 1 value per grain
     for (int i = 0; i < nall; i++)
       for (int k = SYM_S; k < NACC_SYM; k++) acc[i][k] = 0.0;
+    // (from the rows and nuclei of pass 1: the same vectors u)
+    double **rows = facets;
+    int ns = 0;
+    const double *XN = lab_nuclei(ns);
     for (int n = 0; n < nbondlist; n++) {
       if (bondlist[n][2] <= 0) continue;
+      const double *r = rows[n];
       int a = bondlist[n][0], b = bondlist[n][1];
-      record::order_ends(tag, a, b);
+      if (r[lsq::sym::SR_SIGN] < 0.0) std::swap(a, b);
       const int la = ts[a][TS_MODE] != 0.0 && (newton || a < nlocal);
       const int lb = ts[b][TS_MODE] != 0.0 && (newton || b < nlocal);
       if (!(la || lb)) continue;
       if (!(mask[a] & mask[b] & groupbit)) continue;
+      if (frac && r[lsq::sym::SR_STATE] != BOND_INTACT) continue;
       const double *rec = bondstore[n];
-      if (frac && rec[REC_STATE] != BOND_INTACT) continue;
-      lsq::tally_bond(rec, x[a], x[b], rot[a], rot[b], nullptr, la ? acc[a] + SYM_S : nullptr,
-                      lb ? acc[b] + SYM_S : nullptr);
+      double nra[3], nrb[3];
+      const double *NA, *NB;
+      lsq::sym::bond_nuclei(XN, ns, a, b, rec, x[a], x[b], rot[a], rot[b], nra, nrb, NA, NB);
+      lsq::sym::tally_lsq(r, rec, NA, NB, rot[a], rot[b], la ? acc[a] + SYM_S : nullptr,
+                          lb ? acc[b] + SYM_S : nullptr);
       lsq::tally_bond_m(rec, la ? acc[a] + SYM_S + 9 : nullptr, lb ? acc[b] + SYM_S + 9 : nullptr);
     }
     if (newton) {

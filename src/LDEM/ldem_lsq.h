@@ -365,6 +365,28 @@ namespace sym {
     }
   }
 
+  // the least-squares sums (the LDEM::lsq layout) of a bond's ends from the same vectors:
+  // T_A += (D - R_A m_A) (x) (A n_A), T_B += (D - R_B m_B) (x) (A n_B) (B's two signs
+  // cancel, as in lsq::tally_ends_of; A the record's share w h, n the record's normals)
+  LDEM_HOT void tally_lsq(const double *r, const double *rec, const double *NA,
+                          const double *NB, const double *Ra, const double *Rb, double *t_a,
+                          double *t_b)
+  {
+    const double D[3] = {NB[0] - NA[0], NB[1] - NA[1], NB[2] - NA[2]};
+    const double area = rec[REC_KA] * rec[REC_H];
+    double m[3], u[3];
+    if (t_a) {
+      rbsn::matvec(Ra, r + SR_MA, m);
+      for (int k = 0; k < 3; k++) u[k] = D[k] - m[k];
+      tally_t(t_a, u, area, rec + REC_N);
+    }
+    if (t_b) {
+      rbsn::matvec(Rb, r + SR_MB, m);
+      for (int k = 0; k < 3; k++) u[k] = D[k] - m[k];
+      tally_t(t_b, u, area, rec + REC_NB);
+    }
+  }
+
   // one bond of the first pass (in_a, in_b: its grains are in the fix's group)
   LDEM_HOT void tally(const double *r, bool in_a, bool in_b, const double *NA,
                       const double *NB, const double *Ra, const double *Rb, double *acc_a,
