@@ -62,13 +62,16 @@ class FixFictitiousStress : public Fix {
   // for bond_style rbsn/aniso, at the start of its force loop: this step's zeroed
   // accumulators (LDEM::lsq layout), into which the loop makes the least-squares sums of
   // the bonds of this fix's group; *facet: per-bond facet data for force average (the
-  // loop fills it, LDEM::lsq::NFACET values per bond), else nullptr
+  // loop fills it, LDEM::lsq::NFACET values per bond), for force symmetric the bonds'
+  // rows (the loop reads them, LDEM::lsq::sym::NSROW values per bond), else nullptr
   // *mode: 1 least-squares sums, 2 with the facet data, 3 the symmetric form's first pass
-  // (LDEM::lsq::sym layout).  merge_ok: the style can leave its springs to a pass after
-  // this fix's stresses (the only fix of this style); *merged = 1 where this fix takes
-  // that (force average): then the loop makes only the sums (no facet data, *facet
-  // nullptr), and pre_reverse() has the style apply springs, contacts and facet forces
-  // together and decide ruptures on the total force (BondRBSNAniso::springs_and_traction)
+  // (LDEM::lsq::sym layout), 4 as 2 from the grains' nuclei.  merge_ok: the style can
+  // leave its springs to a pass after this fix's stresses (the only fix of this style);
+  // *merged = 1 where this fix takes that (force average, force symmetric): then the loop
+  // makes only the sums (force average: no facet data, *facet nullptr), and pre_reverse()
+  // has the style apply springs, contacts and the fix's forces together and decide
+  // ruptures on the total force (BondRBSNAniso::springs_and_traction,
+  // springs_and_symmetric)
   double **begin_tally(double ***facet, int *mode, int merge_ok, int *merged);
   // for bond_style rbsn/aniso, before its rotations: the grains' nucleus offsets (body
   // frame, rows from column *col) where it should make their lab-frame nuclei, or nullptr;
@@ -155,7 +158,8 @@ class FixFictitiousStress : public Fix {
   int nuc_valid;      // force average and symmetric: the grains' nucleus offsets (minv,
                       // from nuc_col()) are made
   int nuc_ok;         // ... and every record's lie within NUC_TOL h of them
-  int nuc_step;       // this step's sums are made from the grains' nuclei
+  int nuc_step;       // this step's sums are made from the grains' nuclei (the bond style's
+                      // rotations hold them from column 9)
   bigint nuc_natoms;  // the number of grains they were made for (a split changes it)
   bigint nuc_ncalls;  // the neighbour build whose ghosts have them
   class AtomVecGrain *avec;
