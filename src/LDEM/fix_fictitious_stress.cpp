@@ -1710,10 +1710,9 @@ void FixFictitiousStress::compute_symmetric()
   fwd_sigma = frac;
   comm->forward_comm(this);    // ts: 10 values per grain (+ 6 of sf with fracture)
   // the positions and nuclei for the force pass
-  const int nall2 = atom->nlocal + atom->nghost;
   int ns = 0;
   const double *XN = lab_nuclei(ns);
-  for (int i = 0; i < nall2; i++) {
+  for (int i = 0; i < nall; i++) {
     double *T = ts[i];
     for (int k = 0; k < 3; k++) {
       T[TS_X + k] = x[i][k];

@@ -419,35 +419,26 @@ namespace sym {
                            const double *Tb, const double *Tca, const double *Tcb, double *F1,
                            double *F2)
   {
-    auto apply = [](const double *T, const double *g, double *F) {
-      for (int k = 0; k < 3; k++)
-        F[k] = T[3 * k] * g[0] + T[3 * k + 1] * g[1] + T[3 * k + 2] * g[2];
-    };
-    auto add = [](const double *T, const double *g, double *F) {
-      for (int k = 0; k < 3; k++)
-        F[k] += T[3 * k] * g[0] + T[3 * k + 1] * g[1] + T[3 * k + 2] * g[2];
-    };
-    const int modeA = (int) Ta[TS_MODE], modeB = (int) Tb[TS_MODE];
-    if (modeA == EST_LSQ || modeA == EST_SURF) {
-      const double area = rec[REC_AREA];
-      const double w[3] = {area * rec[REC_N], area * rec[REC_N + 1], area * rec[REC_N + 2]};
-      if (modeA == EST_LSQ) apply(Ta, w, F1);
-      else {
-        apply(Ta, r + SR_GA, F1);
-        add(Tca, w, F1);
+    // one end: F = T' v with v its shared weights g, or its least-squares vector w = s A n
+    // (the record's area and the end's normal, read only then); with the sliver term
+    // (EST_SURF) both, Tc' on w
+    auto end = [rec](const double *T, const double *Tc, const double *g, int normal, double s,
+                     double *F) {
+      const int mode = (int) T[TS_MODE];
+      double w[3];
+      const double *v = g;
+      if (mode == EST_LSQ || mode == EST_SURF) {
+        const double area = s * rec[REC_AREA];
+        for (int k = 0; k < 3; k++) w[k] = area * rec[normal + k];
+        if (mode == EST_LSQ) v = w;
       }
-    } else
-      apply(Ta, r + SR_GA, F1);
-    if (modeB == EST_LSQ || modeB == EST_SURF) {
-      const double area = -rec[REC_AREA];
-      const double w[3] = {area * rec[REC_NB], area * rec[REC_NB + 1], area * rec[REC_NB + 2]};
-      if (modeB == EST_LSQ) apply(Tb, w, F2);
-      else {
-        apply(Tb, r + SR_GB, F2);
-        add(Tcb, w, F2);
-      }
-    } else
-      apply(Tb, r + SR_GB, F2);
+      for (int k = 0; k < 3; k++) F[k] = T[3 * k] * v[0] + T[3 * k + 1] * v[1] + T[3 * k + 2] * v[2];
+      if (mode == EST_SURF)
+        for (int k = 0; k < 3; k++)
+          F[k] += Tc[3 * k] * w[0] + Tc[3 * k + 1] * w[1] + Tc[3 * k + 2] * w[2];
+    };
+    end(Ta, Tca, r + SR_GA, REC_N, 1.0, F1);
+    end(Tb, Tcb, r + SR_GB, REC_NB, -1.0, F2);
   }
 
   // the pair's loads: F on A (-F on B) and the torques on A and B, from the positions x

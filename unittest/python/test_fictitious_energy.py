@@ -300,7 +300,7 @@ def test_symmetric_fused_and_own_passes_agree(box, tmp_path, extra):
     group) the fix makes its first pass and its forces in loops of its own, from its own
     lab-frame nuclei (symmetric_pass1, apply_symmetric), and the bond loop the springs.
     Both give the same ruptures, re-solves and energies through the run of
-    test_symmetric_after_ruptures (1e-8; measured 2026-12-22: 5.6e-9 at most, 1e-10 over
+    test_symmetric_after_ruptures (1e-8; measured 2026-12-22: 5.6e-9 at most, 3.5e-10 over
     the first 300 steps, the rest chaos)."""
     d, data = box
     m = MATERIALS["asan"][0]
