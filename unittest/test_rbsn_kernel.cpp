@@ -662,6 +662,23 @@ TEST(RBSNKernel, GrainNucleiSumsAreTheRecordSums)
           lerr = std::max({lerr, std::abs(LA1[k] - TA[k]), std::abs(LB1[k] - TB[k])});
         }
         EXPECT_LT(lerr, 1e-15 * h * area + 2.0 * tilt * delta * area) << "tilt " << tilt;
+        // slivers yes: the first pass makes the least-squares sums of the flagged ends from
+        // its own u, bit for bit those of tally_lsq, and leaves its shared sums as they are
+        for (int flags = 0; flags < 4; flags++) {
+          double rl[NSROW_LS], FA[NACC] = {0}, FB[NACC] = {0};
+          make_row(srec, da, db, 1.0, rl);
+          set_row_lsq(srec, flags, rl);
+          tally(rl, true, true, XA, XB, rA, rB, FA, FB);
+          for (int k = 0; k < NACC1; k++) {
+            EXPECT_EQ(FA[k], SA1[k]);
+            EXPECT_EQ(FB[k], SB1[k]);
+          }
+          for (int k = 0; k < 9; k++) {
+            EXPECT_EQ(FA[ACC_S + k], (flags & 1) ? LA1[k] : 0.0) << "flags " << flags;
+            EXPECT_EQ(FB[ACC_S + k], (flags & 2) ? LB1[k] : 0.0) << "flags " << flags;
+          }
+          for (int k = ACC_S + 9; k < NACC; k++) EXPECT_EQ(FA[k] + FB[k], 0.0);
+        }
       }
     }
   }

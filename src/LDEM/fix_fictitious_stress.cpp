@@ -42,6 +42,8 @@ using LDEM::lsq::ACCM_M;
 using LDEM::lsq::NACCM;
 using LDEM::lsq::NACC;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
+// (symmetric form: M^-1 and usable only with slivers yes, for the grains with slivers,
+// sliver_cache)
 // (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN);
 // force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
 // correction C of the sums made from it (9; LDEM::lsq, "Grain nuclei")
@@ -109,7 +111,7 @@ FixFictitiousStress::FixFictitiousStress(LAMMPS *_lmp, int narg, char **arg) :
     sf(nullptr), gl(nullptr), ts(nullptr), tsc(nullptr), wbuf(nullptr), comm_stage(0),
     nacc(NACC), fwd_sigma(0), nskipped(0), nlsq(0), elocal(0.0), facets(nullptr),
     maxfacets(0), srow_ok(0), srow_n(-1), srow_nuc(0), srow_ncalls(-1), srow_nbreak(-1),
-    srow_src(nullptr), xnuc(nullptr), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
+    srow_src(nullptr), qm_ok(0), xnuc(nullptr), fused_ready(0), fused_facets(0), fused_springs(0), nuc_valid(0), nuc_ok(0), nuc_step(0),
     nuc_natoms(-1), nuc_ncalls(-1), avec(nullptr), bond(nullptr)
 {
   if (narg < 8)
@@ -271,6 +273,7 @@ void FixFictitiousStress::init()
   // the symmetric form's rows of the bonds
   nuc_valid = 0;
   srow_ok = 0;
+  qm_ok = 0;
   // one TI stiffness per grain: two of these fixes on the same grain would both act
   for (const auto &f : modify->get_fix_by_style("^fictitious-stress$")) {
     if (f == this) continue;
@@ -389,7 +392,7 @@ double **FixFictitiousStress::begin_tally(double ***facet, int *mode, int merge_
   grow();
   const int nall = atom->nlocal + atom->nghost;
   // the symmetric form's first pass (its least-squares sums follow only where needed)
-  const int nzero = fmode == FORCE_SYMMETRIC ? NSYM1 : NACC;
+  const int nzero = fmode == FORCE_SYMMETRIC ? nsym1() : NACC;
   for (int i = 0; i < nall; i++)
     for (int k = 0; k < nzero; k++) acc[i][k] = 0.0;
   fused_ready = 1;
@@ -436,6 +439,16 @@ double **FixFictitiousStress::nucleus_offsets(int *col)
   return minv;
 }
 
+int FixFictitiousStress::nsym1() const
+{
+  return slivers ? SYM_S + 9 : NSYM1;
+}
+
+int FixFictitiousStress::nsrow() const
+{
+  return slivers ? lsq::sym::NSROW_LS : lsq::sym::NSROW;
+}
+
 int FixFictitiousStress::nuc_col() const
 {
   return fmode == FORCE_SYMMETRIC ? MI_NS : MI_P;
@@ -461,7 +474,7 @@ void FixFictitiousStress::grow_facets()
   if (nb <= maxfacets) return;
   maxfacets = nb + nb / 4 + 16;
   memory->destroy(facets);
-  memory->create(facets, maxfacets, fmode == FORCE_SYMMETRIC ? lsq::sym::NSROW : lsq::NFACET,
+  memory->create(facets, maxfacets, fmode == FORCE_SYMMETRIC ? nsrow() : lsq::NFACET,
                  "fictitious-stress:facets");
 }
 
@@ -502,6 +515,8 @@ void FixFictitiousStress::setup_pre_reverse(int eflag, int vflag)
         set_surface(i, S.data());
       }
       wb_init = 1;
+      srow_ok = 0;    // (the rows' SR_LS: the grains with slivers)
+      qm_ok = 0;
     }
     setup_weights();
     // the bond loop of this setup made its sums before the weights were set
@@ -993,6 +1008,7 @@ void FixFictitiousStress::compute_nuclei()
   nuc_natoms = atom->natoms;
   cache_ok = 0;    // C for these offsets, this step
   srow_ok = 0;     // (symmetric form) the rows' reference vectors for them
+  qm_ok = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -1235,6 +1251,7 @@ void FixFictitiousStress::setup_weights(int after_rupture)
   wbuf = nullptr;
   hist->post_neighbor();
   srow_ok = 0;    // the rows hold the weights
+  qm_ok = 0;     // (slivers yes) the bonds of the grains' M
 
   if (comm->me == 0 && !after_rupture)
     utils::logmesg(lmp, "Fix fictitious-stress {}: estimator weights of {} grains ({} without "
@@ -1339,9 +1356,9 @@ void FixFictitiousStress::resolve_after_ruptures()
     double e[9], sl[9];
     wold[i] = shared_stress(i, acc[i] + SYM_S, rot[i], e, sl);
     // slivers yes: the old sliver energy (the slivers and bonds of the old weights)
-    double wc;
-    if (minv[i][MI_QON] != 0.0 && sliver_energy(i, accm[i], accm[i] + 9, rot[i], nullptr, wc))
-      wold[i] += wc;
+    double Mi[9];
+    if (minv[i][MI_QON] != 0.0 && lsq_inverse(accm[i] + 9, condmax, Mi))
+      wold[i] += sliver_energy(i, accm[i], Mi, rot[i], nullptr);
   }
   setup_weights(1);
 }
@@ -1363,22 +1380,69 @@ void FixFictitiousStress::set_surface(int i, const double *S)
 }
 
 /* ----------------------------------------------------------------------
-   symmetric form, slivers yes: the lattice's energy missing from grain i's
-   slivers (its volume tensor beyond the bonds, S in minv), W_c = 1/2 E_R
-   tr(e e S) with e the grain's least-squares strain from the sums TL, ML
-   (LDEM::lsq layout, lab-frame T), the strain its estimator's one-sided
-   faces extrapolate with.  Its forces go through the least-squares
-   vectors: Tc (if not null) = s_c R V M^-1 R^T with s_c = E_R sym(e S) / V.
-   False (and no term) where M is not invertible within cond.
-   doc/fictitious_stress.md 7, "At the specimen's faces".
+   symmetric form, slivers yes: M^-1 of the least-squares estimate of every
+   local grain with slivers (minv's first 9 columns, MI_OK 1 where M is
+   invertible within cond), from M = sum w d0 (x) d0 over the bonds whose
+   first-pass sums it goes with (intact, in the group; the rows' SR_LS
+   ends).  M is constant in the body frame: made again only after the
+   weights change (setup_weights) or the nuclei are made again (qm_ok, the
+   same on every rank), with the same terms in the same order as a sum
+   made every step.
 ------------------------------------------------------------------------- */
 
-bool FixFictitiousStress::sliver_energy(int i, const double *TL, const double *ML,
-                                        const double *R, double *Tc, double &wc) const
+void FixFictitiousStress::sliver_cache()
 {
-  double Mi[9];
-  wc = 0.0;
-  if (!lsq_inverse(ML, condmax, Mi)) return false;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton = force->newton_bond;
+  int **bondlist = neighbor->bondlist;
+  const int *mask = atom->mask;
+  const int nbondlist = neighbor->nbondlist;
+  double **bondstore = bond->history()->bondstore;
+  double **rows = facets;
+  for (int i = 0; i < nall; i++)
+    for (int k = 0; k < NACCM; k++) accm[i][k] = 0.0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    const double *r = rows[n];
+    int a = bondlist[n][0], b = bondlist[n][1];
+    if (r[lsq::sym::SR_SIGN] < 0.0) std::swap(a, b);
+    if (!(mask[a] & mask[b] & groupbit)) continue;
+    if (r[lsq::sym::SR_STATE] != BOND_INTACT) continue;
+    const int ls = (int) r[lsq::sym::SR_LS], ok = (int) r[lsq::sym::SR_OK];
+    const int la = (ls & 1) && (ok & 1) && (newton || a < nlocal);
+    const int lb = (ls & 2) && (ok & 2) && (newton || b < nlocal);
+    if (la || lb)
+      lsq::tally_bond_m(bondstore[n], la ? accm[a] + ACCM_M : nullptr,
+                        lb ? accm[b] + ACCM_M : nullptr);
+  }
+  if (newton) {
+    comm_stage = 5;
+    comm->reverse_comm(this);    // M (and C, zero): 18 values per grain
+    comm_stage = 0;
+  }
+  for (int i = 0; i < nlocal; i++) {
+    double *Mi = minv[i];
+    Mi[MI_OK] = Mi[MI_QON] != 0.0 && lsq_inverse(accm[i] + ACCM_M, condmax, Mi) ? 1.0 : 0.0;
+  }
+  qm_ok = 1;
+}
+
+/* ----------------------------------------------------------------------
+   symmetric form, slivers yes: the lattice's energy missing from grain i's
+   slivers (its volume tensor beyond the bonds, S in minv), W_c = 1/2 E_R
+   tr(e e S) with e the grain's least-squares strain from its sum T (TL,
+   LDEM::lsq layout, lab frame) and M^-1 (Mi), the strain its estimator's
+   one-sided faces extrapolate with.  Its forces go through the
+   least-squares vectors: Tc (if not null) = s_c R V M^-1 R^T with s_c =
+   E_R sym(e S) / V.  Returns W_c.  doc/fictitious_stress.md 7, "At the
+   specimen's faces".
+------------------------------------------------------------------------- */
+
+double FixFictitiousStress::sliver_energy(int i, const double *TL, const double *Mi,
+                                          const double *R, double *Tc) const
+{
+  double wc = 0.0;
   const double V = avec->volume[i];
   const double *Q = minv[i] + MI_Q;
   const double Sb[9] = {Q[0], Q[3], Q[4], Q[3], Q[1], Q[5], Q[4], Q[5], Q[2]};
@@ -1398,7 +1462,7 @@ bool FixFictitiousStress::sliver_energy(int i, const double *TL, const double *M
     rbsn::rotate_tensor(R, sc, scl);
     lsq_force_matrix(R, V, Mi, scl, Tc);
   }
-  return true;
+  return wc;
 }
 
 /* ----------------------------------------------------------------------
@@ -1448,6 +1512,7 @@ double **FixFictitiousStress::sym_rows()
     grow_facets();
     tagint *tag = atom->tag;
     const int nc = nuc_col();
+    const int nlocal = atom->nlocal;
     for (int n = 0; n < nbondlist; n++) {
       if (bondlist[n][2] <= 0) continue;
       int a = bondlist[n][0], b = bondlist[n][1];
@@ -1460,6 +1525,13 @@ double **FixFictitiousStress::sym_rows()
       }
       lsq::sym::make_row(rec, nuc ? dA : nullptr, nuc ? dB : nullptr, swapped ? -1.0 : 1.0,
                          facets[n]);
+      // slivers yes: the ends whose least-squares sums the first pass makes too, the local
+      // grains with slivers and every ghost (its owner decides)
+      if (slivers)
+        lsq::sym::set_row_lsq(rec,
+                              (a >= nlocal || minv[a][MI_QON] != 0.0 ? 1 : 0) +
+                                  (b >= nlocal || minv[b][MI_QON] != 0.0 ? 2 : 0),
+                              facets[n]);
     }
     srow_ok = 1;
     srow_n = nbondlist;
@@ -1525,7 +1597,7 @@ void FixFictitiousStress::symmetric_pass1()
   int ns = 0;
   const double *XN = lab_nuclei(ns);
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < NSYM1; k++) acc[i][k] = 0.0;
+    for (int k = 0; k < nsym1(); k++) acc[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     const double *r = rows[n];
@@ -1541,7 +1613,7 @@ void FixFictitiousStress::symmetric_pass1()
   }
   if (newton) {
     comm_stage = 2;
-    comm->reverse_comm(this);    // pass 1: 11 values per grain
+    comm->reverse_comm(this);    // pass 1: 11 values per grain (20 with slivers)
     comm_stage = 0;
   }
 }
@@ -1574,7 +1646,7 @@ void FixFictitiousStress::compute_symmetric()
   if (!fused_ready) symmetric_pass1();
   else if (newton) {
     comm_stage = 2;
-    comm->reverse_comm(this);    // pass 1: 11 values per grain
+    comm->reverse_comm(this);    // pass 1: 11 values per grain (20 with slivers)
   }
   fused_ready = 0;
 
@@ -1597,12 +1669,15 @@ void FixFictitiousStress::compute_symmetric()
     }
   }
 
+  // slivers yes: the grains' least-squares T came with pass 1, their M^-1 is kept (made
+  // again when the weights change)
+  if (slivers && !qm_ok) sliver_cache();
+
   // pass 2, only where needed: the least-squares sums of damaged grains (flagged in
   // ts[][TS_MODE], forwarded so that ghost ends are summed too)
   int ndamaged = 0;
   for (int i = 0; i < nlocal; i++) {
-    // damaged grains, and (slivers yes) the grains with slivers, for their sliver term
-    const int dmg = (mask[i] & groupbit) && (acc[i][SYM_BAD] > 0.0 || minv[i][MI_QON] != 0.0);
+    const int dmg = (mask[i] & groupbit) && acc[i][SYM_BAD] > 0.0;
     ts[i][TS_MODE] = dmg ? 1.0 : 0.0;
     ndamaged += dmg;
   }
@@ -1611,8 +1686,11 @@ void FixFictitiousStress::compute_symmetric()
   if (anydmg) {
     comm_stage = 3;
     comm->forward_comm(this);    // the flags: 1 value per grain
+    // (the damaged grains' sums from zero, and the ghosts', which go to their owners; the
+    // other grains keep the least-squares T of pass 1)
     for (int i = 0; i < nall; i++)
-      for (int k = SYM_S; k < NACC_SYM; k++) acc[i][k] = 0.0;
+      if (i >= nlocal || ts[i][TS_MODE] != 0.0)
+        for (int k = SYM_S; k < NACC_SYM; k++) acc[i][k] = 0.0;
     // (from the rows and nuclei of pass 1: the same vectors u)
     double **rows = facets;
     int ns = 0;
@@ -1677,14 +1755,13 @@ void FixFictitiousStress::compute_symmetric()
       for (int k = 0; k < 9; k++) wi += 0.5 * V * e[k] * s[k];
     } else {
       wi = shared_stress(i, A + SYM_SG, R, e, sl);
-      double wc;
-      if (minv[i][MI_QON] != 0.0) {
-        // slivers yes: the lattice's energy of the grain's slivers (sliver_energy)
-        if (sliver_energy(i, A + SYM_S, A + SYM_S + 9, R, tsc[i], wc)) {
-          wi += wc;
-          est = EST_SURF;
-          times_rotation(tsc[i], R);    // for the body-frame least-squares vectors
-        }
+      if (minv[i][MI_QON] != 0.0 && minv[i][MI_OK] != 0.0) {
+        // slivers yes: the lattice's energy of the grain's slivers (sliver_energy), from
+        // pass 1's least-squares T and the kept M^-1 (none where M is not invertible
+        // within cond)
+        wi += sliver_energy(i, A + SYM_S, minv[i], R, tsc[i]);
+        est = EST_SURF;
+        times_rotation(tsc[i], R);    // for the body-frame least-squares vectors
       }
     }
     elocal += wi;
@@ -2182,7 +2259,7 @@ void FixFictitiousStress::reverse_range(int &k0, int &k1) const
   if (comm_stage == 5) {
     k1 = NACCM;    // in accm
   } else if (comm_stage == 2) {
-    k1 = NSYM1;
+    k1 = nsym1();
   } else if (comm_stage == 4) {
     k0 = SYM_S;
     k1 = NACC_SYM;
@@ -2240,7 +2317,7 @@ double FixFictitiousStress::memory_usage()
       (nacc + 6 + (fmode == FORCE_COMPACT ? NGL : 0) + (fmode == FORCE_SYMMETRIC ? NTS : 0) +
        NMI + (fmode != FORCE_SYMMETRIC ? 1 : 3) + NACCM + (tsc ? 9 : 0)) *
       sizeof(double) +
-      (double) maxfacets * (fmode == FORCE_SYMMETRIC ? lsq::sym::NSROW : lsq::NFACET) *
+      (double) maxfacets * (fmode == FORCE_SYMMETRIC ? nsrow() : lsq::NFACET) *
       sizeof(double);
 }
 

@@ -151,6 +151,8 @@ class FixFictitiousStress : public Fix {
   int srow_ok, srow_n, srow_nuc;
   bigint srow_ncalls, srow_nbreak;
   double **srow_src;
+  int qm_ok;          // slivers yes: minv holds the M^-1 of the grains with slivers
+                      // (sliver_cache; 0 after the weights or nuclei changed)
   double **xnuc;      // symmetric form: lab-frame nuclei, where the bond loop made none
   int fused_ready;    // the bond loop made this step's sums (begin_tally)
   int fused_facets;   // ... and the facet data
@@ -185,8 +187,13 @@ class FixFictitiousStress : public Fix {
   void resolve_after_ruptures();
   double shared_stress(int i, const double *SG, const double *R, double *e, double *sl) const;
   void set_surface(int i, const double *S);    // 3x3, symmetric
-  bool sliver_energy(int i, const double *TL, const double *ML, const double *R, double *Tc,
-                     double &wc) const;
+  double sliver_energy(int i, const double *TL, const double *Mi, const double *R,
+                       double *Tc) const;
+  void sliver_cache();
+  // the first pass's sums per grain (with slivers also the least-squares T), and the values
+  // per bond row
+  int nsym1() const;
+  int nsrow() const;
   void compute_symmetric();
   template <int NEWTON, int VFLAG, int FRAC> void apply_symmetric();
   void tally_symmetric(double **S);

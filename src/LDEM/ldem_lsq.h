@@ -258,8 +258,10 @@ namespace sym {
      fix from the record (make_row, NSROW values) after each neighbour build and after the
      weights change (two cache lines: weights, reference vectors, which ends have weights,
      the facet's state and the bond's orientation; a grain with the least-squares estimate
-     and the rupture check read the normals and the area from the record), and the grains'
-     nuclei in the lab frame, X = x + R p, once per grain.
+     and the rupture check read the normals and the area from the record; with slivers
+     yes 22 values, the ends' least-squares vectors too, so that the grains with slivers
+     sum their least-squares T in the same pass, set_row_lsq), and the grains' nuclei in
+     the lab frame, X = x + R p, once per grain.
 
      The nuclei.  With D = X_B - X_A from the grains' nuclei (p: one record's offset, the
      same on every rank; "Grain nuclei" above), each end's reference vector absorbs the
@@ -274,7 +276,12 @@ namespace sym {
      D and on its own end's rotation only).  Where the records do not agree on a nucleus,
      delta = 0 and the nuclei are the records' (record_nuclei, two rotations per bond). */
   static constexpr int SR_GA = 0, SR_GB = 3, SR_MA = 6, SR_MB = 9, SR_OK = 12, SR_STATE = 13,
-                       SR_SIGN = 14, NSROW = 16;
+                       SR_SIGN = 14, SR_LS = 15, NSROW = 16;
+  // slivers yes: rows of NSROW_LS values, with the ends' least-squares vectors (SR_WA: A n_A;
+  // SR_WB: -A n_B, for B's u of the first pass) and in SR_LS which ends sum them in the
+  // first pass too (1: A, 2: B; set_row_lsq), so that the grains with slivers need no pass
+  // of their own
+  static constexpr int SR_WA = 16, SR_WB = 19, NSROW_LS = 22;
 
   // a bond's row from its record (dA, dB: the offsets delta of its ends, or nullptr for
   // none; sign: +1 where the bond list's first grain is the record's A, else -1)
@@ -300,7 +307,21 @@ namespace sym {
     r[SR_OK] = (rec[REC_GOKA] == 1.0 ? 1.0 : 0.0) + (rec[REC_GOKB] == 1.0 ? 2.0 : 0.0);
     r[SR_STATE] = rec[REC_STATE];
     r[SR_SIGN] = sign;
-    r[NSROW - 1] = 0.0;
+    r[SR_LS] = 0.0;
+  }
+
+  // slivers yes: which ends of a row (made by make_row, NSROW_LS values) also sum their
+  // least-squares T in the first pass (flags: 1 A, 2 B), and their vectors, the record's
+  // share w h of the facet area times the ends' normals (B's negated: the first pass's u of
+  // B is R_B m_B - D, the least-squares sums' D - R_B m_B)
+  inline void set_row_lsq(const double *rec, int flags, double *r)
+  {
+    const double area = rec[REC_KA] * rec[REC_H];
+    r[SR_LS] = flags;
+    for (int k = 0; k < 3; k++) {
+      r[SR_WA + k] = area * rec[REC_N + k];
+      r[SR_WB + k] = -(area * rec[REC_NB + k]);
+    }
   }
 
   // a bond's two nuclei from its record, x + R p (lab frame)
@@ -333,7 +354,10 @@ namespace sym {
   }
 
   // both ends of a bond of two grains of the group, whatever its state (row r, nuclei NA,
-  // NB): each end's T += u (x) g, or its count of ends without weights (ACC_BAD)
+  // NB): each end's T += u (x) g, or its count of ends without weights (ACC_BAD); with LS,
+  // the ends flagged in the row's SR_LS also their least-squares T (at ACC_S) from the same
+  // u, the same terms in the same order as tally_lsq
+  template <int LS = 0>
   LDEM_HOT void tally_ends(const double *__restrict r, const double *__restrict NA,
                            const double *__restrict NB, const double *__restrict Ra,
                            const double *__restrict Rb, double *__restrict acc_a,
@@ -341,6 +365,7 @@ namespace sym {
   {
     const double D[3] = {NB[0] - NA[0], NB[1] - NA[1], NB[2] - NA[2]};
     const int ok = (int) r[SR_OK];
+    const int ls = LS ? (int) r[SR_LS] : 0;
     if (acc_a) {
       if (ok & 1) {
         double m[3];
@@ -349,6 +374,11 @@ namespace sym {
         const double *g = r + SR_GA;
         for (int p = 0; p < 3; p++)
           for (int q = 0; q < 3; q++) acc_a[ACC_SG + 3 * p + q] += u[p] * g[q];
+        if (LS && (ls & 1)) {
+          const double *w = r + SR_WA;
+          for (int p = 0; p < 3; p++)
+            for (int q = 0; q < 3; q++) acc_a[ACC_S + 3 * p + q] += u[p] * w[q];
+        }
       } else
         acc_a[ACC_BAD] += 1.0;
     }
@@ -360,6 +390,11 @@ namespace sym {
         const double *g = r + SR_GB;
         for (int p = 0; p < 3; p++)
           for (int q = 0; q < 3; q++) acc_b[ACC_SG + 3 * p + q] += u[p] * g[q];
+        if (LS && (ls & 2)) {
+          const double *w = r + SR_WB;
+          for (int p = 0; p < 3; p++)
+            for (int q = 0; q < 3; q++) acc_b[ACC_S + 3 * p + q] += u[p] * w[q];
+        }
       } else
         acc_b[ACC_BAD] += 1.0;
     }
@@ -400,7 +435,7 @@ namespace sym {
       if (acc_a) acc_a[ACC_BROKEN] += 1.0;
       if (acc_b) acc_b[ACC_BROKEN] += 1.0;
     } else
-      tally_ends(r, NA, NB, Ra, Rb, acc_a, acc_b);
+      tally_ends<1>(r, NA, NB, Ra, Rb, acc_a, acc_b);
   }
 
   /* The force pass.  Per grain (fix fictitious-stress's ts, local grains and ghosts): T'
