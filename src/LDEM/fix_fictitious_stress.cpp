@@ -43,8 +43,7 @@ using LDEM::lsq::NACCM;
 using LDEM::lsq::NACC;
 // per local grain: the cached M^-1 (9), usable (1), the broken bonds it was made with (1)
 // (symmetric form: M^-1 and usable only with slivers yes, for the grains with slivers,
-// sliver_cache)
-// (symmetric form: the broken bonds its estimator weights were made with, MI_WBROKEN);
+// sliver_cache; the broken bonds its estimator weights were made with, MI_WBROKEN);
 // force average: the grain's nucleus offset in its body frame (3, ghosts too) and the
 // correction C of the sums made from it (9; LDEM::lsq, "Grain nuclei")
 static constexpr int MI_OK = 9, MI_BROKEN = 10, MI_WBROKEN = 11, MI_P = 12, MI_C = 15, NMI = 24;
@@ -1596,8 +1595,9 @@ void FixFictitiousStress::symmetric_pass1()
   double **rows = sym_rows();
   int ns = 0;
   const double *XN = lab_nuclei(ns);
+  const int nzero = nsym1();
   for (int i = 0; i < nall; i++)
-    for (int k = 0; k < nsym1(); k++) acc[i][k] = 0.0;
+    for (int k = 0; k < nzero; k++) acc[i][k] = 0.0;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     const double *r = rows[n];
